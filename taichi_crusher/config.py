@@ -1,0 +1,252 @@
+"""Typed, strict configuration: YAML -> frozen dataclasses, SI units inside.
+
+Each section is a frozen dataclass whose fields carry their unit, allowed range
+and meaning in ``metadata``. The loader rejects unknown keys, wrong types and
+out-of-range values with a message that names the dotted key and the allowed
+range, before any simulation starts. Units are converted once, here: config
+files use mm, GPa, MPa, rpm and degrees where the key name says so
+(``d_min_mm``, ``youngs_modulus_gpa``); the dataclasses keep those names and
+expose SI values through properties.
+"""
+from dataclasses import MISSING, dataclass, field, fields, is_dataclass
+import math
+import typing
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """A configuration problem; the message names the key."""
+
+
+def spec(default, unit="", lo=None, hi=None, lo_open=False, hi_open=False, choices=None, doc=""):
+    """A config field with unit, range [lo, hi] (open ends if asked) and choices."""
+    meta = dict(unit=unit, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, choices=choices, doc=doc)
+    if isinstance(default, (list, dict)):
+        return field(default_factory=lambda: type(default)(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+def _range_text(m):
+    if m["choices"]:
+        return "one of " + ", ".join(map(str, m["choices"]))
+    lo = "-inf" if m["lo"] is None else m["lo"]
+    hi = "inf" if m["hi"] is None else m["hi"]
+    return f"{'(' if m['lo_open'] or m['lo'] is None else '['}{lo}, {hi}" \
+           f"{')' if m['hi_open'] or m['hi'] is None else ']'}"
+
+
+def _check_number(value, m, where):
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(f"{where} = {value} must be finite")
+    lo, hi = m["lo"], m["hi"]
+    bad = (lo is not None and (value < lo or (m["lo_open"] and value == lo))) or \
+          (hi is not None and (value > hi or (m["hi_open"] and value == hi)))
+    if bad:
+        unit = f" {m['unit']}" if m["unit"] else ""
+        raise ConfigError(f"{where} = {value}{unit} is out of range: allowed {_range_text(m)}{unit}")
+
+
+def _coerce(tp, value, m, where):
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin is typing.Union:                       # Optional[X]
+        if value is None:
+            return None
+        tp = next(a for a in args if a is not type(None))
+        return _coerce(tp, value, m, where)
+    if is_dataclass(tp):
+        return build(tp, value, where)
+    if origin in (list, tuple):
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f"{where}: expected a list, got {type(value).__name__} {value!r}")
+        item = args[0] if args else float
+        out = [_coerce(item, v, m, f"{where}[{k}]") for k, v in enumerate(value)]
+        return tuple(out) if origin is tuple else out
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where}: expected true or false, got {value!r}")
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{where}: expected an integer, got {type(value).__name__} {value!r}")
+        _check_number(value, m, where)
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{where}: expected a number, got {type(value).__name__} {value!r}")
+        value = float(value)
+        _check_number(value, m, where)
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{where}: expected a string, got {type(value).__name__} {value!r}")
+        if m.get("choices") and value not in m["choices"]:
+            raise ConfigError(f"{where} = {value!r}: allowed {_range_text(m)}")
+        return value
+    raise TypeError(f"unsupported config type {tp} at {where}")
+
+
+def _join(where, key):
+    return f"{where}.{key}" if where else str(key)
+
+
+def build(cls, data, where=""):
+    """Instantiate dataclass ``cls`` from a mapping, strictly (``where``: dotted prefix)."""
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where or 'config'}: expected a mapping of keys, got "
+                          f"{type(data).__name__} {data!r}")
+    hints = typing.get_type_hints(cls)
+    known = {f.name: f for f in fields(cls)}
+    for key in data:
+        if key not in known:
+            raise ConfigError(f"{_join(where, key)}: unknown key; allowed keys are "
+                              f"{', '.join(known)}")
+    kwargs = {}
+    for name, f in known.items():
+        if name in data:
+            kwargs[name] = _coerce(hints[name], data[name], dict(f.metadata) or
+                                   dict(lo=None, hi=None, choices=None, unit=""), _join(where, name))
+    obj = cls(**kwargs)
+    check = getattr(obj, "validate", None)
+    if check:
+        check(where)
+    return obj
+
+
+def to_dict(obj):
+    """Plain dict of a config dataclass (for the resolved-config sidecar)."""
+    out = {}
+    for f in fields(obj):
+        v = getattr(obj, f.name)
+        out[f.name] = to_dict(v) if is_dataclass(v) else (list(v) if isinstance(v, tuple) else v)
+    return out
+
+
+def load_yaml(path):
+    """Read a YAML mapping, with clear errors for a missing or malformed file."""
+    try:
+        with open(path) as fh:
+            data = yaml.safe_load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"config file not found: {path}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping of sections at the top level")
+    return data
+
+
+def describe(cls, prefix=""):
+    """Lines 'key (unit, range, default): doc' for every field, recursively."""
+    lines = []
+    hints = typing.get_type_hints(cls)
+    for f in fields(cls):
+        tp = hints[f.name]
+        if is_dataclass(tp):
+            lines += describe(tp, f"{prefix}{f.name}.")
+            continue
+        m = f.metadata or {}
+        default = f.default if f.default is not MISSING else f.default_factory()
+        unit = f", {m['unit']}" if m.get("unit") else ""
+        rng = f", {_range_text(m)}" if m and (m.get("lo") is not None or m.get("hi") is not None
+                                               or m.get("choices")) else ""
+        lines.append(f"{prefix}{f.name} (default {default!r}{unit}{rng}): {m.get('doc', '')}")
+    return lines
+
+
+# ---------------------------------------------------------------- sections
+@dataclass(frozen=True)
+class MaterialConfig:
+    density: float = spec(2650.0, "kg/m^3", lo=0, lo_open=True, doc="ball density (Table 4)")
+    youngs_modulus_gpa: float = spec(70.0, "GPa", lo=0, lo_open=True,
+                                     doc="Young's modulus E; ball kn = 4 R E (Table 4)")
+    stiffness_ratio: float = spec(1.0, "", lo=0, lo_open=True, doc="ks / kn of a ball")
+
+
+@dataclass(frozen=True)
+class ContactConfig:
+    damping_ratio: float = spec(0.11, "", lo=0, hi=1, hi_open=True,
+                                doc="critical damping ratio beta of the dashpots (Table 4)")
+    friction: float = spec(0.37, "", lo=0, doc="ball-ball friction coefficient (Table 4)")
+    wall_friction: float = spec(0.37, "", lo=0, doc="ball-wall friction coefficient (Table 4)")
+    wall_stiffness: float = spec(1e13, "N/m", lo=0, lo_open=True, doc="wall kn = ks (Table 4)")
+    local_damping: float = spec(0.0, "", lo=0, hi=1, hi_open=True,
+                                doc="Cundall local damping alpha (0: off)")
+
+
+@dataclass(frozen=True)
+class NumericsConfig:
+    dt: typing.Optional[float] = spec(None, "s", lo=0, lo_open=True,
+                                      doc="time step; null: dt_safety * sqrt(m/k) of the smallest ball")
+    dt_safety: float = spec(0.2, "", lo=0, hi=1, lo_open=True, doc="fraction of the critical step")
+    skin_ratio: float = spec(0.2, "", lo=0, lo_open=True,
+                             doc="Verlet skin as a fraction of the largest radius")
+    kernel_mode: str = spec("auto", choices=("auto", "serial", "parallel"),
+                            doc="serial-fused launches, parallel ones, or pick by ball count")
+    arch: str = spec("cpu", choices=("cpu", "cuda", "vulkan", "metal", "gpu"), doc="Taichi backend")
+    precision: str = spec("f64", choices=("f64", "f32"), doc="floating point precision")
+    threads: typing.Optional[int] = spec(None, "", lo=1, doc="CPU threads (null: all cores)")
+
+
+@dataclass(frozen=True)
+class BallFeedConfig:
+    n: int = spec(300, "", lo=1, hi=1_000_000, doc="number of balls")
+    d_min_mm: float = spec(14.0, "mm", lo=0, lo_open=True, doc="smallest diameter")
+    d_max_mm: float = spec(28.0, "mm", lo=0, lo_open=True, doc="largest diameter")
+    seed: int = spec(1, "", lo=0, doc="random seed of sizes and positions")
+
+    def validate(self, where):
+        if self.d_max_mm < self.d_min_mm:
+            raise ConfigError(f"{_join(where, 'd_max_mm')} = {self.d_max_mm} must be >= "
+                              f"d_min_mm = {self.d_min_mm}")
+
+
+@dataclass(frozen=True)
+class SettleStopConfig:
+    time_s: float = spec(0.5, "s", lo=0, lo_open=True, doc="simulated time limit")
+    kinetic_ratio: float = spec(1e-6, "", lo=0, doc="stop once kinetic energy < this x gravity energy released")
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    every_s: float = spec(0.01, "s", lo=0, lo_open=True, doc="time between rows of the time series")
+
+
+@dataclass(frozen=True)
+class SettleConfig:
+    """A box of balls settling under gravity: the engine's own job (physics.md §1)."""
+    scene: str = spec("settle", choices=("settle",), doc="scene kind")
+    box_mm: typing.Tuple[float, ...] = spec((150.0, 150.0, 400.0), "mm", lo=0, lo_open=True,
+                                            doc="box edge lengths x, y, z")
+    feed: BallFeedConfig = field(default_factory=BallFeedConfig)
+    material: MaterialConfig = field(default_factory=MaterialConfig)
+    contact: ContactConfig = field(default_factory=ContactConfig)
+    numerics: NumericsConfig = field(default_factory=NumericsConfig)
+    stop: SettleStopConfig = field(default_factory=SettleStopConfig)
+    output: OutputConfig = field(default_factory=OutputConfig)
+
+    def validate(self, where):
+        if len(self.box_mm) != 3:
+            raise ConfigError(f"{_join(where, 'box_mm')} needs three edge lengths, got "
+                              f"{len(self.box_mm)}")
+        if min(self.box_mm) <= self.feed.d_max_mm:
+            raise ConfigError(f"{_join(where, 'box_mm')} = {list(self.box_mm)} must exceed "
+                              f"feed.d_max_mm = {self.feed.d_max_mm} in every axis")
+
+
+SCENES = {"settle": SettleConfig}
+
+
+def load_run_config(path):
+    """Load a run config; the ``scene`` key picks the schema (default settle)."""
+    data = load_yaml(path)
+    scene = data.get("scene", "settle")
+    if scene not in SCENES:
+        raise ConfigError(f"{path}: scene = {scene!r}: allowed {', '.join(SCENES)}")
+    try:
+        return build(SCENES[scene], data)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None

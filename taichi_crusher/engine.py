@@ -1,0 +1,499 @@
+"""The DEM engine: fields, neighbour list, contact forces and time stepping.
+
+One :class:`Engine` owns the Taichi fields of one scene at a fixed capacity;
+growing past it builds a new engine (see :meth:`Engine.grown`), whose kernels
+compile for the new fields.
+
+Step (velocity Verlet, Allen & Tildesley 1987, as in most DEM codes):
+
+1. kick + drift, for every active ball: v += dt/2 F/m, w += dt/2 T/I, x += v dt;
+2. rebuild the neighbour list if some ball moved more than half the skin
+   since the last build (dense-grid counting sort, Verlet list);
+3. forces at the new positions with the half-step velocities (dashpots and
+   the shear-spring increment v_t dt): gravity, walls, ball pairs, then
+   local (Cundall) damping F_k -= alpha |F_k| sign(v_k) where enabled;
+4. kick: v += dt/2 F/m, w += dt/2 T/I.
+
+The step is one ``ti.func`` made of top-level loops. Called at the top level of
+a kernel (``advance_parallel``) each loop is a parallel task; called inside a
+serialised loop over steps (``advance_serial``) it runs many steps in one
+launch on one thread, which wins for small scenes where launch overhead
+(tens of microseconds) exceeds a whole step. Serial runs are bitwise
+reproducible; parallel runs agree to round-off (atomic sums in any order).
+
+Neighbour list: half list (j > i) in CSR form, two buffers selected by a
+parity flag. A rebuild counts rows into the spare buffer, checks the pair
+capacity (on overflow it stops with the current list intact, the host grows
+the engine and finishes the pending step), fills rows carrying each pair's
+shear-spring history over from the old buffer, then flips the parity.
+"""
+import numpy as np
+import taichi as ti
+from taichi.lang.util import to_numpy_type
+
+from .contact import dashpot, linear_law, series
+from .state import ParticleStore
+from .walls import WallSet
+
+OK, PAIR_OVERFLOW, OUT_OF_DOMAIN, NON_FINITE = 0, 1, 2, 3
+STEP, PRIME, COMPLETE = 0, 1, 2   # cycle modes
+STATUS_TEXT = {OK: "ok", PAIR_OVERFLOW: "neighbour pair capacity exceeded",
+               OUT_OF_DOMAIN: "ball left the simulation domain",
+               NON_FINITE: "non-finite position or velocity"}
+
+
+@ti.data_oriented
+class Engine:
+    """Fields and kernels for one scene.
+
+    capacity: ball slots; pair_capacity: neighbour pairs; walls: list of wall
+    specs; domain_lo/hi: box (m) that every ball centre must stay in;
+    cell_size: grid cell edge (>= 2 max radius + skin, m); skin: Verlet skin (m);
+    rotation, local_damping: structural switches compiled in or out.
+    """
+
+    def __init__(self, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
+                 rotation=True, local_damping=False):
+        self.capacity = int(capacity)
+        self.pair_capacity = int(pair_capacity)
+        self.wall_specs = list(walls)
+        self.domain_lo = tuple(float(v) for v in domain_lo)
+        self.domain_hi = tuple(float(v) for v in domain_hi)
+        self.cell_size = float(cell_size)
+        self.skin = float(skin)
+        self.rotation = bool(rotation)
+        self.local_damping = bool(local_damping)
+        dims = np.maximum(np.ceil((np.subtract(self.domain_hi, self.domain_lo)) / self.cell_size), 1).astype(int)
+        self.dims = tuple(int(d) for d in dims)
+        self.n_cells = int(np.prod(dims))
+
+        c = self.capacity
+        self.p = ParticleStore(c)
+        self.walls = WallSet(self.wall_specs)
+        self.n_walls = self.walls.count
+        self.wall_fs = ti.Vector.field(3, float, (c, max(self.n_walls, 1)))
+
+        # scalars the host sets (0-d fields, so changing them needs no recompile)
+        self.n_alloc = ti.field(ti.i32, ())
+        self.time = ti.field(float, ())
+        self.dt = ti.field(float, ())
+        self.gravity = ti.Vector.field(3, float, ())
+        self.beta_n = ti.field(float, ())       # normal critical damping ratio
+        self.beta_s = ti.field(float, ())       # shear critical damping ratio
+        self.mu = ti.field(float, ())           # ball-ball friction
+        self.alpha = ti.field(float, ())        # local damping coefficient
+        # bookkeeping
+        self.status = ti.field(ti.i32, ())
+        self.bad_ball = ti.field(ti.i32, ())
+        self.steps_done = ti.field(ti.i64, ())
+        self.need_rebuild = ti.field(ti.i32, ())
+        self.max_disp2 = ti.field(float, ())
+        self.rebuilds = ti.field(ti.i32, ())
+        self.parity = ti.field(ti.i32, ())
+
+        # dense grid (counting sort)
+        self.cell_count = ti.field(ti.i32, self.n_cells)
+        self.cell_start = ti.field(ti.i32, self.n_cells + 1)
+        self.cell_items = ti.field(ti.i32, c)
+        # CSR half neighbour list, two buffers
+        self.row_start = ti.field(ti.i32, (2, c + 1))
+        self.nb_j = ti.field(ti.i32, (2, self.pair_capacity))
+        self.nb_fs = ti.Vector.field(3, float, (2, self.pair_capacity))
+
+        self.gravity[None] = [0.0, 0.0, -9.81]
+        self.need_rebuild[None] = 1
+
+    # ------------------------------------------------------------------ grid
+    @ti.func
+    def cell_of(self, x):
+        lo = ti.Vector(self.domain_lo)
+        ix = ti.cast(ti.floor((x - lo) / self.cell_size), ti.i32)
+        for d in ti.static(range(3)):
+            ix[d] = ti.math.clamp(ix[d], 0, self.dims[d] - 1)
+        return ix
+
+    @ti.func
+    def cell_id(self, ix):
+        return (ix[0] * self.dims[1] + ix[1]) * self.dims[2] + ix[2]
+
+    @ti.func
+    def build_grid(self):
+        """Counting sort of active balls into cells (serial: call inside a serial scope)."""
+        for cidx in range(self.n_cells):
+            self.cell_count[cidx] = 0
+        n = self.n_alloc[None]
+        for i in range(n):
+            if self.p.active[i]:
+                self.cell_count[self.cell_id(self.cell_of(self.p.x[i]))] += 1
+        running = 0
+        for cidx in range(self.n_cells):
+            self.cell_start[cidx] = running
+            running += self.cell_count[cidx]
+            self.cell_count[cidx] = 0
+        self.cell_start[self.n_cells] = running
+        for i in range(n):
+            if self.p.active[i]:
+                cid = self.cell_id(self.cell_of(self.p.x[i]))
+                self.cell_items[self.cell_start[cid] + self.cell_count[cid]] = i
+                self.cell_count[cid] += 1
+
+    @ti.func
+    def scan_row(self, i, fill: ti.template(), new, old):
+        """Visit neighbours j > i within r_i + r_j + skin; count them or fill row i."""
+        xi = self.p.x[i]
+        ri = self.p.radius[i]
+        base = self.cell_of(xi)
+        count = 0
+        k = self.row_start[new, i]
+        for o in range(27):
+            nb = base + ti.Vector([o // 9 - 1, (o // 3) % 3 - 1, o % 3 - 1])
+            inside = 1
+            for d in ti.static(range(3)):
+                if nb[d] < 0 or nb[d] >= self.dims[d]:
+                    inside = 0
+            if inside:
+                cid = self.cell_id(nb)
+                for s in range(self.cell_start[cid], self.cell_start[cid + 1]):
+                    j = self.cell_items[s]
+                    if j > i:
+                        cut = ri + self.p.radius[j] + self.skin
+                        if (self.p.x[j] - xi).norm_sqr() < cut * cut:
+                            if ti.static(fill):
+                                self.nb_j[new, k] = j
+                                fs = ti.Vector([0.0, 0.0, 0.0])
+                                for m in range(self.row_start[old, i], self.row_start[old, i + 1]):
+                                    if self.nb_j[old, m] == j:
+                                        fs = self.nb_fs[old, m]
+                                self.nb_fs[new, k] = fs
+                                k += 1
+                            else:
+                                count += 1
+        return count
+
+    @ti.func
+    def rebuild_phases(self):
+        """Rebuild the Verlet list if flagged (grid already built)."""
+        n = self.n_alloc[None]
+        old = self.parity[None]
+        new = 1 - old
+        for i in range(n):
+            if self.status[None] == OK and self.need_rebuild[None]:
+                count = 0
+                if self.p.active[i]:
+                    count = self.scan_row(i, False, new, old)
+                self.row_start[new, i + 1] = count
+        for _ in range(1):
+            if self.status[None] == OK and self.need_rebuild[None]:
+                self.row_start[new, 0] = 0
+                for i in range(n):
+                    self.row_start[new, i + 1] += self.row_start[new, i]
+                if self.row_start[new, n] > self.pair_capacity:
+                    self.status[None] = PAIR_OVERFLOW
+        for i in range(n):
+            if self.status[None] == OK and self.need_rebuild[None]:
+                if self.p.active[i]:
+                    self.scan_row(i, True, new, old)
+                self.p.x_build[i] = self.p.x[i]
+        for _ in range(1):
+            if self.status[None] == OK and self.need_rebuild[None]:
+                self.parity[None] = new
+                self.need_rebuild[None] = 0
+                self.rebuilds[None] += 1
+
+    # ------------------------------------------------------------------ motion
+    @ti.func
+    def kick(self, i, h):
+        self.p.v[i] += h * self.p.f[i] / self.p.mass[i]
+        if ti.static(self.rotation):
+            self.p.w[i] += h * self.p.t[i] / self.p.inertia[i]
+
+    @ti.func
+    def kick_drift_phase(self, dt):
+        n = self.n_alloc[None]
+        for i in range(n):
+            if self.status[None] == OK and self.p.active[i]:
+                self.kick(i, 0.5 * dt)
+                self.p.x[i] += dt * self.p.v[i]
+                x = self.p.x[i]
+                out = 0
+                for d in ti.static(range(3)):
+                    if not (x[d] >= self.domain_lo[d] and x[d] <= self.domain_hi[d]):
+                        out = 1
+                if out:
+                    code = OUT_OF_DOMAIN
+                    if ti.math.isnan(x).any() or ti.math.isinf(x).any():
+                        code = NON_FINITE
+                    self.status[None] = code
+                    self.bad_ball[None] = i
+                ti.atomic_max(self.max_disp2[None], (x - self.p.x_build[i]).norm_sqr())
+        for _ in range(1):
+            if self.status[None] == OK:
+                self.time[None] += dt
+                if self.max_disp2[None] > 0.25 * self.skin * self.skin:
+                    self.need_rebuild[None] = 1
+                self.max_disp2[None] = 0.0
+                if self.need_rebuild[None]:
+                    self.build_grid()
+
+    # ------------------------------------------------------------------ forces
+    @ti.func
+    def wall_forces(self, i, dt_inc):
+        """Gravity and wall contacts of ball i (sets f, t of ball i)."""
+        m = self.p.mass[i]
+        xi = self.p.x[i]
+        ri = self.p.radius[i]
+        f = m * self.gravity[None]
+        tq = ti.Vector([0.0, 0.0, 0.0])
+        time = self.time[None]
+        for k in range(self.n_walls):
+            touching = 0
+            if self.walls.active[k]:
+                hit, nrm, dist, wp = self.walls.closest(k, xi, ri, time)
+                if hit:
+                    touching = 1
+                    delta = ri - dist
+                    xc = xi + (ri - 0.5 * delta) * nrm
+                    vwall = self.walls.point_velocity(k, xc, time)
+                    vball = self.p.v[i] + self.p.w[i].cross(xc - xi)
+                    kn = series(self.p.kn[i], self.walls.kn[k])
+                    ks = series(self.p.ks[i], self.walls.ks[k])
+                    fc, fs, slide = linear_law(nrm, delta, vwall - vball, kn, ks,
+                                               dashpot(self.beta_n[None], m, kn),
+                                               dashpot(self.beta_s[None], m, ks),
+                                               self.walls.mu[k], self.wall_fs[i, k], dt_inc)
+                    self.wall_fs[i, k] = fs
+                    f += fc
+                    tq += (xc - xi).cross(fc)
+                    origin, frame = self.walls.pose(k, time)
+                    self.walls.force[k] -= fc
+                    self.walls.torque[k] -= (xc - origin).cross(fc)
+                    self.walls.power[k] += fc.dot(vwall)
+            if not touching:
+                self.wall_fs[i, k] = ti.Vector([0.0, 0.0, 0.0])
+        self.p.f[i] = f
+        self.p.t[i] = tq
+
+    @ti.func
+    def pair_forces(self, i, dt_inc):
+        """Contacts of the pairs (i, j > i) in row i: adds to both balls."""
+        cur = self.parity[None]
+        xi = self.p.x[i]
+        ri = self.p.radius[i]
+        mi = self.p.mass[i]
+        fi = ti.Vector([0.0, 0.0, 0.0])
+        ti_ = ti.Vector([0.0, 0.0, 0.0])
+        for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
+            j = self.nb_j[cur, kk]
+            d = self.p.x[j] - xi
+            dist2 = d.norm_sqr()
+            rsum = ri + self.p.radius[j]
+            fs_new = ti.Vector([0.0, 0.0, 0.0])
+            if self.p.active[j] and dist2 < rsum * rsum:
+                dist = ti.sqrt(dist2)
+                nrm = d / dist
+                delta = rsum - dist
+                xc = xi + (ri - 0.5 * delta) * nrm
+                vi = self.p.v[i] + self.p.w[i].cross(xc - xi)
+                vj = self.p.v[j] + self.p.w[j].cross(xc - self.p.x[j])
+                mj = self.p.mass[j]
+                mc = mi * mj / (mi + mj)
+                kn = series(self.p.kn[i], self.p.kn[j])
+                ks = series(self.p.ks[i], self.p.ks[j])
+                fc, fs, slide = linear_law(nrm, delta, vj - vi, kn, ks,
+                                           dashpot(self.beta_n[None], mc, kn),
+                                           dashpot(self.beta_s[None], mc, ks),
+                                           self.mu[None], self.nb_fs[cur, kk], dt_inc)
+                fs_new = fs
+                fi += fc
+                ti_ += (xc - xi).cross(fc)
+                self.p.f[j] -= fc
+                if ti.static(self.rotation):
+                    self.p.t[j] -= (xc - self.p.x[j]).cross(fc)
+            self.nb_fs[cur, kk] = fs_new
+        self.p.f[i] += fi
+        if ti.static(self.rotation):
+            self.p.t[i] += ti_
+
+    @ti.func
+    def force_phases(self, dt_inc, kick):
+        """Forces at the current state, then (if ``kick``) the closing half kick."""
+        n = self.n_alloc[None]
+        for k in range(self.n_walls):
+            if self.status[None] == OK:
+                self.walls.force[k] = ti.Vector([0.0, 0.0, 0.0])
+                self.walls.torque[k] = ti.Vector([0.0, 0.0, 0.0])
+                self.walls.power[k] = 0.0
+        for i in range(n):
+            if self.status[None] == OK and self.p.active[i]:
+                self.wall_forces(i, dt_inc)
+        for i in range(n):
+            if self.status[None] == OK and self.p.active[i]:
+                self.pair_forces(i, dt_inc)
+        for i in range(n):
+            if self.status[None] == OK and self.p.active[i]:
+                if ti.static(self.local_damping):
+                    a = self.alpha[None]
+                    f = self.p.f[i]
+                    v = self.p.v[i]
+                    tq = self.p.t[i]
+                    w = self.p.w[i]
+                    for d in ti.static(range(3)):
+                        f[d] -= a * ti.abs(f[d]) * ti.math.sign(v[d])
+                        tq[d] -= a * ti.abs(tq[d]) * ti.math.sign(w[d])
+                    self.p.f[i] = f
+                    self.p.t[i] = tq
+                if kick:
+                    self.kick(i, 0.5 * self.dt[None])
+        for _ in range(1):
+            if self.status[None] == OK and kick:
+                self.steps_done[None] += 1
+
+    @ti.func
+    def cycle(self, mode):
+        """One cycle: a full step (STEP), or from the list rebuild on (PRIME: no
+        spring loading and no kick; COMPLETE: finish a step stopped by a pair overflow)."""
+        dt = self.dt[None]
+        if mode == STEP:
+            self.kick_drift_phase(dt)
+        else:
+            for _ in range(1):
+                self.need_rebuild[None] = 1
+                self.build_grid()
+        self.rebuild_phases()
+        self.force_phases(0.0 if mode == PRIME else dt, mode != PRIME)
+
+    # ------------------------------------------------------------------ kernels
+    @ti.kernel
+    def advance_serial(self, nsteps: ti.i32, mode: ti.i32):
+        """``nsteps`` cycles in one launch on one thread (stops early on a status).
+
+        Also serves PRIME and COMPLETE (nsteps = 1), serially so that serial runs
+        stay bitwise reproducible.
+        """
+        ti.loop_config(serialize=True)
+        for _ in range(nsteps):
+            if self.status[None] == OK:
+                self.cycle(mode)
+
+    @ti.kernel
+    def advance_parallel(self):
+        """One step, each phase a parallel task."""
+        self.cycle(STEP)
+
+    def prime(self):
+        """Grid, list and forces for the current state (no time passes)."""
+        self.advance_serial(1, PRIME)
+
+    def complete_step(self):
+        """Finish a step that stopped for a pair overflow (after the host grew the engine)."""
+        self.advance_serial(1, COMPLETE)
+
+    @ti.kernel
+    def energies(self) -> ti.types.vector(5, float):
+        """(translational KE, rotational KE, gravity PE, pair strain, wall strain) in J.
+
+        Strain energy of a linear contact: K_n delta^2 / 2 + |F_s|^2 / (2 K_s).
+        Gravity PE is -m g . x (zero at the origin).
+        """
+        ek = 0.0
+        er = 0.0
+        eg = 0.0
+        ep = 0.0
+        ew = 0.0
+        cur = self.parity[None]
+        time = self.time[None]
+        for i in range(self.n_alloc[None]):
+            if self.p.active[i]:
+                m = self.p.mass[i]
+                xi = self.p.x[i]
+                ri = self.p.radius[i]
+                ek += 0.5 * m * self.p.v[i].norm_sqr()
+                er += 0.5 * self.p.inertia[i] * self.p.w[i].norm_sqr()
+                eg -= m * self.gravity[None].dot(xi)
+                for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
+                    j = self.nb_j[cur, kk]
+                    rsum = ri + self.p.radius[j]
+                    dist = (self.p.x[j] - xi).norm()
+                    if self.p.active[j] and dist < rsum:
+                        kn = series(self.p.kn[i], self.p.kn[j])
+                        ks = series(self.p.ks[i], self.p.ks[j])
+                        ep += 0.5 * kn * (rsum - dist) ** 2 + 0.5 * self.nb_fs[cur, kk].norm_sqr() / ks
+                for k in range(self.n_walls):
+                    if self.walls.active[k]:
+                        hit, nrm, dist, wp = self.walls.closest(k, xi, ri, time)
+                        if hit:
+                            kn = series(self.p.kn[i], self.walls.kn[k])
+                            ks = series(self.p.ks[i], self.walls.ks[k])
+                            ew += 0.5 * kn * (ri - dist) ** 2 + 0.5 * self.wall_fs[i, k].norm_sqr() / ks
+        return ti.Vector([ek, er, eg, ep, ew])
+
+    @ti.kernel
+    def contact_count(self) -> ti.i32:
+        """Ball-ball contacts (overlap > 0) in the current list."""
+        total = 0
+        cur = self.parity[None]
+        for i in range(self.n_alloc[None]):
+            if self.p.active[i]:
+                for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
+                    j = self.nb_j[cur, kk]
+                    rsum = self.p.radius[i] + self.p.radius[j]
+                    if self.p.active[j] and (self.p.x[j] - self.p.x[i]).norm_sqr() < rsum * rsum:
+                        total += 1
+        return total
+
+    # ------------------------------------------------------------------ host side
+    def pairs(self):
+        """Current neighbour pairs (i, j), i < j, as an (P, 2) int array (for tests)."""
+        cur = int(self.parity[None])
+        n = int(self.n_alloc[None])
+        start = self.row_start.to_numpy()[cur, : n + 1]
+        nbj = self.nb_j.to_numpy()[cur, : start[-1]]
+        rows = np.repeat(np.arange(n), np.diff(start))
+        return np.column_stack([rows, nbj])
+
+    def scalars(self):
+        return {name: getattr(self, name)[None] for name in
+                ("n_alloc", "time", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
+                 "need_rebuild", "rebuilds", "parity")} | {"gravity": self.gravity[None].to_numpy()}
+
+    def grown(self, capacity=None, pair_capacity=None):
+        """A copy of this engine with more ball or pair capacity (state carried over)."""
+        capacity = self.capacity if capacity is None else int(capacity)
+        pair_capacity = self.pair_capacity if pair_capacity is None else int(pair_capacity)
+        new = Engine(capacity, pair_capacity, self.wall_specs, self.domain_lo, self.domain_hi,
+                     self.cell_size, self.skin, self.rotation, self.local_damping)
+        new.copy_from(self)
+        return new
+
+    def copy_from(self, other):
+        """Copy balls, scalars, wall state and contact history from ``other``."""
+        n = int(other.n_alloc[None])
+        self.p.from_numpy(other.p.to_numpy(n))
+        s = other.scalars()
+        for name in ("n_alloc", "time", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
+                     "rebuilds"):
+            getattr(self, name)[None] = s[name]
+        self.gravity[None] = s["gravity"].tolist()
+        for name in ("active", "force", "torque", "power"):
+            getattr(self.walls, name).copy_from(getattr(other.walls, name))
+        real = to_numpy_type(self.wall_fs.dtype)
+        wfs = np.zeros((self.capacity, max(self.n_walls, 1), 3), real)
+        wfs[:n] = other.wall_fs.to_numpy()[:n]
+        self.wall_fs.from_numpy(wfs)
+        # carry the current neighbour list into buffer 0 (so a rebuild finds its history)
+        cur = int(other.parity[None])
+        start = other.row_start.to_numpy()[cur, : n + 1]
+        npairs = int(start[-1])
+        if npairs <= self.pair_capacity:
+            rs = np.zeros((2, self.capacity + 1), np.int32)
+            rs[0, : n + 1] = start
+            rs[0, n + 1:] = npairs
+            nbj = np.zeros((2, self.pair_capacity), np.int32)
+            nbj[0, :npairs] = other.nb_j.to_numpy()[cur, :npairs]
+            nbf = np.zeros((2, self.pair_capacity, 3), real)
+            nbf[0, :npairs] = other.nb_fs.to_numpy()[cur, :npairs]
+            self.row_start.from_numpy(rs)
+            self.nb_j.from_numpy(nbj)
+            self.nb_fs.from_numpy(nbf)
+            self.parity[None] = 0
+        self.need_rebuild[None] = 1

@@ -1,0 +1,69 @@
+"""Seeded feed generation: non-overlapping spheres placed in a region.
+
+Random sequential addition with a hash grid: each candidate centre, drawn
+uniformly in the region, is kept if it overlaps no ball already placed.
+Diameters are drawn first (uniform in [d_min, d_max] by default) and placed
+largest first, which packs denser before the attempts run out.
+"""
+import numpy as np
+
+
+class PlacementError(RuntimeError):
+    pass
+
+
+def uniform_diameters(n, d_min, d_max, rng):
+    """n diameters uniform in [d_min, d_max] (m)."""
+    return rng.uniform(d_min, d_max, size=n)
+
+
+def place_in_box(diameters, lo, hi, rng, gap=0.0, max_tries=2000):
+    """Centres for ``diameters`` (m) inside the box lo..hi without overlap.
+
+    gap: extra clearance between balls (m). Raises PlacementError if the box
+    is too crowded.
+    """
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    return _place(diameters, lambda r, k: rng.uniform(lo + r, hi - r, size=(k, 3)), rng, gap,
+                  max_tries, f"box {lo}..{hi}")
+
+
+def place_in_cylinder(diameters, centre, radius, z0, z1, rng, gap=0.0, max_tries=2000):
+    """Centres inside the vertical cylinder (axis through ``centre`` xy, z0..z1)."""
+    cx, cy = float(centre[0]), float(centre[1])
+
+    def draw(r, k):
+        rr = (radius - r) * np.sqrt(rng.uniform(0, 1, k))
+        phi = rng.uniform(0, 2 * np.pi, k)
+        return np.column_stack([cx + rr * np.cos(phi), cy + rr * np.sin(phi),
+                                rng.uniform(z0 + r, z1 - r, k)])
+    return _place(diameters, draw, rng, gap, max_tries, f"cylinder r={radius} z={z0}..{z1}")
+
+
+def _place(diameters, draw, rng, gap, max_tries, what):
+    d = np.asarray(diameters, float)
+    cell = d.max() + gap
+    grid = {}
+    pos = np.zeros((len(d), 3))
+    offsets = [(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)]
+
+    def free(c, r):
+        key = np.floor(c / cell).astype(int)
+        for o in offsets:
+            for j in grid.get((key[0] + o[0], key[1] + o[1], key[2] + o[2]), ()):
+                if np.sum((pos[j] - c) ** 2) < (r + d[j] / 2 + gap) ** 2:
+                    return False
+        return True
+
+    for idx in np.argsort(-d, kind="stable"):
+        r = d[idx] / 2
+        for attempt in range(max_tries):
+            c = draw(r, 1)[0]
+            if free(c, r):
+                pos[idx] = c
+                grid.setdefault(tuple(np.floor(c / cell).astype(int)), []).append(idx)
+                break
+        else:
+            raise PlacementError(f"could not place ball {idx} (d = {d[idx] * 1e3:.2f} mm) in the "
+                                 f"{what} after {max_tries} attempts: the region is too crowded")
+    return pos

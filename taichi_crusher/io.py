@@ -1,0 +1,38 @@
+"""Output files written atomically: a temporary file in the same folder, then
+``os.replace``, so a reader (or a resumed sweep) never sees half a table."""
+import os
+import tempfile
+
+import yaml
+
+
+def _atomic(path, write):
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=folder)
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            write(fh)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_csv(df, path, **kw):
+    """Write a pandas DataFrame as CSV atomically (no index)."""
+    _atomic(path, lambda fh: df.to_csv(fh, index=False, **kw))
+
+
+def write_yaml(data, path, header=""):
+    """Write a mapping as YAML atomically, with an optional comment header."""
+    def write(fh):
+        if header:
+            fh.write("".join(f"# {line}\n" for line in header.splitlines()))
+        yaml.safe_dump(data, fh, sort_keys=False)
+    _atomic(path, write)
+
+
+def write_text(text, path):
+    _atomic(path, lambda fh: fh.write(text))

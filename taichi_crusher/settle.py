@@ -1,0 +1,84 @@
+"""The settling-box scene: feed balls dropped into a box until they rest.
+
+Until the crusher runs end to end this is the main job the README runs. It
+writes ``timeseries.csv`` (energies, contacts, floor load against time),
+``balls.csv`` (the final bed) and ``config_resolved.yaml`` into the output
+folder, and reports the floor load against the bed's weight.
+"""
+import math
+import time as wallclock
+
+import numpy as np
+import pandas as pd
+
+from . import config as cfg
+from . import feed, io, runtime, walls
+from .simulation import Contact, Material, Simulation
+
+
+def build(conf: cfg.SettleConfig):
+    """Simulation and its ball arrays for a SettleConfig."""
+    runtime.init(conf.numerics.arch, conf.numerics.precision, conf.numerics.threads)
+    size = np.asarray(conf.box_mm) * 1e-3
+    rng = np.random.default_rng(conf.feed.seed)
+    d = feed.uniform_diameters(conf.feed.n, conf.feed.d_min_mm * 1e-3, conf.feed.d_max_mm * 1e-3, rng)
+    x = feed.place_in_box(d, [0, 0, 0], size, rng, gap=0.05 * d.min())
+    c = conf.contact
+    sim = Simulation(
+        domain=(-0.01 * size, 1.01 * size),
+        walls=walls.box([0, 0, 0], size, kn=c.wall_stiffness, friction=c.wall_friction),
+        max_radius=d.max() / 2,
+        material=Material(conf.material.density, conf.material.youngs_modulus_gpa * 1e9,
+                          conf.material.stiffness_ratio),
+        contact=Contact(damping_ratio=c.damping_ratio, friction=c.friction,
+                        local_damping=c.local_damping),
+        dt=conf.numerics.dt, dt_safety=conf.numerics.dt_safety,
+        skin_ratio=conf.numerics.skin_ratio, kernel_mode=conf.numerics.kernel_mode,
+        capacity=conf.feed.n)
+    sim.add_balls(x, d / 2)
+    return sim
+
+
+def run(conf: cfg.SettleConfig, out_dir, progress=print):
+    """Run the scene; returns a dict summary. Files go to ``out_dir``."""
+    started = wallclock.time()
+    sim = build(conf)
+    sim.prime()
+    e0 = sim.energy()
+    weight = float(np.sum(sim.balls()["mass"])) * 9.81
+    rows = []
+    floor = sim.wall_index("zlo")
+
+    def record():
+        e = sim.energy()
+        force = sim.engine.walls.force[floor].to_numpy()
+        released = e0["gravity"] - e["gravity"]
+        rows.append(dict(time_s=sim.time, steps=sim.steps, kinetic_j=e["kinetic"],
+                         rotational_j=e["rotational"], gravity_j=e["gravity"],
+                         strain_j=e["strain_pairs"] + e["strain_walls"], released_j=released,
+                         contacts=sim.engine.contact_count(), floor_load_n=-force[2],
+                         weight_n=weight, rebuilds=int(sim.engine.rebuilds[None])))
+        return e, released
+
+    record()
+    stopped = "time limit"
+    while sim.time < conf.stop.time_s - 1e-12:
+        sim.run(duration=min(conf.output.every_s, conf.stop.time_s - sim.time))
+        e, released = record()
+        progress(f"t = {sim.time:.4f} s  kinetic = {e['kinetic']:.3e} J  floor/weight = "
+                 f"{rows[-1]['floor_load_n'] / weight:.4f}")
+        if released > 0 and e["kinetic"] + e["rotational"] < conf.stop.kinetic_ratio * released:
+            stopped = "at rest"
+            break
+    table = pd.DataFrame(rows)
+    io.write_csv(table, f"{out_dir}/timeseries.csv")
+    b = sim.balls()
+    io.write_csv(pd.DataFrame(dict(id=b["ident"], x_m=b["x"][:, 0], y_m=b["x"][:, 1],
+                                   z_m=b["x"][:, 2], diameter_m=2 * b["radius"], mass_kg=b["mass"])),
+                 f"{out_dir}/balls.csv")
+    io.write_yaml(cfg.to_dict(conf), f"{out_dir}/config_resolved.yaml",
+                  header="resolved configuration of this run (rerun with taichi-crusher run)")
+    summary = dict(stopped=stopped, time_s=sim.time, steps=sim.steps, dt_s=sim.dt,
+                   balls=len(b["mass"]), floor_load_over_weight=rows[-1]["floor_load_n"] / weight,
+                   wall_s=wallclock.time() - started)
+    return summary

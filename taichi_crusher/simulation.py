@@ -1,0 +1,266 @@
+"""Python-level owner of a scene: adds balls and walls, picks dt and the kernel
+mode, runs the engine in chunks that return to Python only on an event.
+
+Example::
+
+    from taichi_crusher import runtime, walls
+    from taichi_crusher.simulation import Simulation, Material, Contact
+    runtime.init()
+    sim = Simulation(domain=([0, 0, 0], [0.1, 0.1, 0.1]), walls=walls.box([0, 0, 0], [0.1] * 3),
+                     max_radius=0.005)
+    sim.add_balls(x, radius)          # metres
+    sim.run(duration=0.01)            # seconds
+"""
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from . import runtime
+from .engine import Engine, OK, PAIR_OVERFLOW, STATUS_TEXT, STEP
+
+#: Below this many balls one serial launch of many steps beats parallel
+#: launches of one step each on the 2-core reference machine (bench/throughput.py).
+SERIAL_BELOW = 6000
+
+
+@dataclass(frozen=True)
+class Material:
+    """Ball material: density (kg/m^3), Young's modulus E (Pa), ks/kn ratio.
+
+    PFC's linear model gives each ball kn = 4 R E (Itasca 2008) and ks = ratio * kn.
+    """
+    density: float = 2650.0
+    youngs_modulus: float = 70e9
+    stiffness_ratio: float = 1.0
+
+    def kn(self, radius):
+        return 4.0 * np.asarray(radius) * self.youngs_modulus
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Damping ratios beta (normal, shear; None: the normal one), friction, local damping."""
+    damping_ratio: float = 0.11
+    shear_damping_ratio: float = None
+    friction: float = 0.37
+    local_damping: float = 0.0
+
+
+class SimulationError(RuntimeError):
+    """A run stopped for a physical or numerical reason (message names ball, step, cause)."""
+
+
+class Simulation:
+    """A DEM scene: balls in a domain box bounded by walls.
+
+    domain: (lo, hi) corners (m) the ball centres must stay inside;
+    walls: wall specs (see :mod:`taichi_crusher.walls`);
+    max_radius: largest radius the scene will hold (sets the grid cell);
+    dt: time step (s) or None for dt_safety * the critical step;
+    kernel_mode: 'auto', 'serial' or 'parallel'.
+    """
+
+    def __init__(self, domain, walls=(), max_radius=0.014, material=Material(), contact=Contact(),
+                 gravity=(0.0, 0.0, -9.81), dt=None, dt_safety=0.2, skin_ratio=0.2,
+                 kernel_mode="auto", rotation=True, capacity=256, pair_capacity=None,
+                 chunk_steps=2000):
+        runtime.init() if not runtime.active() else None
+        if kernel_mode not in ("auto", "serial", "parallel"):
+            raise ValueError(f"kernel_mode must be auto, serial or parallel, got {kernel_mode!r}")
+        if not 0 < dt_safety <= 1:
+            raise ValueError(f"dt_safety must be in (0, 1], got {dt_safety}")
+        if not max_radius > 0:
+            raise ValueError(f"max_radius must be > 0 m, got {max_radius}")
+        if dt is not None and not dt > 0:
+            raise ValueError(f"dt must be > 0 s, got {dt}")
+        self.material = material
+        self.contact = contact
+        self.requested_dt = dt
+        self.dt_safety = float(dt_safety)
+        self.kernel_mode = kernel_mode
+        self.chunk_steps = int(chunk_steps)
+        self.max_radius = float(max_radius)
+        skin = skin_ratio * max_radius
+        lo, hi = (np.asarray(c, float) for c in domain)
+        if not np.all(hi > lo):
+            raise ValueError(f"domain hi {hi} must exceed lo {lo} in every axis")
+        self.engine = Engine(capacity, pair_capacity or 8 * capacity, walls, lo, hi,
+                             cell_size=2.0 * max_radius + skin, skin=skin, rotation=rotation,
+                             local_damping=contact.local_damping > 0)
+        e = self.engine
+        e.gravity[None] = list(map(float, gravity))
+        e.beta_n[None] = contact.damping_ratio
+        e.beta_s[None] = contact.damping_ratio if contact.shear_damping_ratio is None \
+            else contact.shear_damping_ratio
+        e.mu[None] = contact.friction
+        e.alpha[None] = contact.local_damping
+        self._primed = False
+        self._next_ident = 0
+
+    # ------------------------------------------------------------ balls
+    @property
+    def n(self):
+        """Allocated ball slots (active or not)."""
+        return int(self.engine.n_alloc[None])
+
+    @property
+    def time(self):
+        return float(self.engine.time[None])
+
+    @property
+    def steps(self):
+        return int(self.engine.steps_done[None])
+
+    @property
+    def dt(self):
+        return float(self.engine.dt[None])
+
+    def add_balls(self, x, radius, v=None, w=None, material=None, strength=None):
+        """Append balls (centres x (n, 3) m, radii (n,) m, optional velocities)."""
+        x = np.atleast_2d(np.asarray(x, float))
+        radius = np.broadcast_to(np.asarray(radius, float), (len(x),)).copy()
+        if x.shape[1] != 3 or not np.all(np.isfinite(x)):
+            raise ValueError("ball centres must be finite (n, 3) coordinates in metres")
+        if not np.all(radius > 0):
+            raise ValueError("ball radii must be > 0 m")
+        if radius.max() > self.max_radius * (1 + 1e-12):
+            raise ValueError(f"radius {radius.max()} m exceeds the scene's max_radius "
+                             f"{self.max_radius} m")
+        mat = material or self.material
+        old = self.engine.p.to_numpy(self.n)
+        k = len(x)
+        new = {
+            "x": x, "v": np.zeros((k, 3)) if v is None else np.asarray(v, float).reshape(k, 3),
+            "w": np.zeros((k, 3)) if w is None else np.asarray(w, float).reshape(k, 3),
+            "x_build": x, "radius": radius,
+            "mass": mat.density * 4.0 / 3.0 * math.pi * radius ** 3,
+            "kn": mat.kn(radius), "ks": mat.stiffness_ratio * mat.kn(radius),
+            "strength": np.zeros(k) if strength is None else np.asarray(strength, float),
+            "generation": np.zeros(k, np.int32), "active": np.ones(k, np.int32),
+            "ident": np.arange(self._next_ident, self._next_ident + k, dtype=np.int32),
+        }
+        new["inertia"] = 0.4 * new["mass"] * radius ** 2
+        self._next_ident += k
+        merged = {name: np.concatenate([old[name], np.broadcast_to(new[name], old[name].shape[:0] +
+                                                                   (k,) + old[name].shape[1:])])
+                  if name in new else np.concatenate([old[name], np.zeros((k,) + old[name].shape[1:],
+                                                                          old[name].dtype)])
+                  for name in old}
+        total = len(merged["x"])
+        if total > self.engine.capacity:
+            self._grow(capacity=max(total, 2 * self.engine.capacity))
+        self.engine.p.from_numpy(merged)
+        self.engine.n_alloc[None] = total
+        self._primed = False
+
+    def balls(self):
+        """Active balls as a dict of numpy arrays."""
+        data = self.engine.p.to_numpy(self.n)
+        keep = data["active"] == 1
+        return {k: v[keep] for k, v in data.items()}
+
+    # ------------------------------------------------------------ time step
+    def critical_dt(self):
+        """min over active balls of sqrt(m / k), k = max(kn, ks) (s).
+
+        Ball-ball contacts have sqrt(m_c / K) >= that (a weighted mean of the two
+        balls' values) and ball-wall contacts sqrt(m / K) >= sqrt(m / k_ball), so
+        this bounds every single-contact time scale from below.
+        """
+        b = self.balls()
+        if len(b["mass"]) == 0:
+            return math.inf
+        return float(np.min(np.sqrt(b["mass"] / np.maximum(b["kn"], b["ks"]))))
+
+    def _set_dt(self):
+        limit = self.critical_dt()
+        if self.requested_dt is not None:
+            if self.requested_dt > limit:
+                raise ValueError(f"numerics.dt = {self.requested_dt:.4g} s exceeds the stability "
+                                 f"limit sqrt(m/k) = {limit:.4g} s of the smallest ball")
+            self.engine.dt[None] = self.requested_dt
+        else:
+            self.engine.dt[None] = self.dt_safety * limit
+
+    # ------------------------------------------------------------ walls
+    def wall_index(self, name):
+        return self.engine.walls.index(name)
+
+    def delete_wall(self, name):
+        k = self.wall_index(name)
+        self.engine.walls.active[k] = 0
+        self.engine.wall_fs.fill(0.0) if self.engine.n_walls == 1 else None
+
+    def wall_load(self, name):
+        """(force, torque, power) the balls exert on / the wall delivers, last evaluation."""
+        k = self.wall_index(name)
+        w = self.engine.walls
+        return w.force[k].to_numpy(), w.torque[k].to_numpy(), float(w.power[k])
+
+    # ------------------------------------------------------------ running
+    def serial(self):
+        """True when this scene runs in the serial-fused mode."""
+        if self.kernel_mode == "auto":
+            return self.n < SERIAL_BELOW
+        return self.kernel_mode == "serial"
+
+    def prime(self):
+        """Set dt, build the neighbour list and evaluate forces (no time passes)."""
+        self._set_dt()
+        self.engine.prime()
+        self._check()
+        self._primed = True
+
+    def run(self, duration=None, steps=None):
+        """Advance by ``duration`` seconds (rounded up to whole steps) or ``steps`` steps."""
+        if not self._primed:
+            self.prime()
+        if steps is None:
+            if duration is None:
+                raise ValueError("run() needs duration or steps")
+            steps = int(math.ceil(duration / self.dt - 1e-9))
+        target = self.steps + steps
+        while self.steps < target:
+            todo = min(target - self.steps, self.chunk_steps)
+            if self.serial():
+                self.engine.advance_serial(todo, STEP)
+            else:
+                for _ in range(todo):
+                    self.engine.advance_parallel()
+            self._check()
+
+    def _grow(self, capacity=None, pair_capacity=None):
+        self.engine = self.engine.grown(capacity, pair_capacity)
+
+    def _check(self):
+        """Handle the engine status: grow on pair overflow, raise on errors."""
+        e = self.engine
+        status = int(e.status[None])
+        if status == OK:
+            return
+        if status == PAIR_OVERFLOW:
+            cur = int(e.parity[None])
+            needed = int(e.row_start[1 - cur, self.n])
+            e.status[None] = OK
+            self._grow(pair_capacity=int(1.5 * needed) + 64)
+            if self._primed:
+                self.engine.complete_step()
+            else:
+                self.engine.prime()
+            self._check()
+            return
+        i = int(e.bad_ball[None])
+        x = e.p.x[i].to_numpy()
+        v = e.p.v[i].to_numpy()
+        raise SimulationError(f"step {self.steps}, t = {self.time:.6g} s: ball {int(e.p.ident[i])} "
+                              f"(slot {i}, radius {e.p.radius[i]:.4g} m) at x = {x}, v = {v}: "
+                              f"{STATUS_TEXT.get(status, status)}")
+
+    def energy(self):
+        """Dict of energies (J): kinetic, rotational, gravity, strain_pairs, strain_walls, total."""
+        vals = self.engine.energies().to_numpy()
+        names = ("kinetic", "rotational", "gravity", "strain_pairs", "strain_walls")
+        out = dict(zip(names, map(float, vals)))
+        out["total"] = float(np.sum(vals))
+        return out

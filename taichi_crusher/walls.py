@@ -1,0 +1,248 @@
+"""Rigid walls: planes and surfaces of revolution.
+
+A surface of revolution is a profile polyline of points (rho, zeta) (radius
+from the axis, height along it; metres) swept about an axis through an origin.
+A flat disc is the profile [(0, 0), (R, 0)], a cylinder [(R, z0), (R, z1)], a
+cone frustum [(R0, z0), (R1, z1)], and the crusher's mantle and concaves are
+short polylines of the same kind. Contact with a sphere of centre c: express c
+in the wall frame as (rho, zeta), take the closest point on the profile in that
+meridional plane (segment ends give edge contacts); the contact normal joins c
+to that point. One contact per ball and wall: keep concave corners of a single
+profile wider than the balls, or split them into two walls.
+
+Revolution walls are two-sided. A plane is one-sided: a half space whose
+``normal`` points into the domain, so a ball pushed past it is still pushed
+back.
+
+Wall motion is evaluated in the kernels from the simulated time, so no Python
+call is needed per step: ``static`` or ``translate`` (constant velocity). The
+crusher's gyrating mantle plugs in here as a further motion.
+"""
+from dataclasses import dataclass, field
+from typing import Sequence, Tuple
+
+import numpy as np
+import taichi as ti
+
+PLANE, REVOLUTION = 0, 1
+STATIC, TRANSLATE = 0, 1
+WALL_STIFFNESS = 1e13   # N/m, Table 4 of the paper
+WALL_FRICTION = 0.37    # Table 4
+
+
+def _unit(v, name):
+    v = np.asarray(v, dtype=float)
+    if v.shape != (3,) or not np.all(np.isfinite(v)) or np.linalg.norm(v) == 0.0:
+        raise ValueError(f"{name} must be a finite non-zero 3-vector, got {v!r}")
+    return v / np.linalg.norm(v)
+
+
+def frame_from_axis(axis):
+    """Rotation matrix whose columns (e1, e2, a) are a right-handed frame with a = axis."""
+    a = _unit(axis, "axis")
+    helper = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(helper, a)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(a, e1)
+    return np.column_stack([e1, e2, a])
+
+
+@dataclass
+class Wall:
+    """Common wall data. kn, ks in N/m (ks None: = kn), friction mu, velocity m/s."""
+    name: str = "wall"
+    kn: float = WALL_STIFFNESS
+    ks: float = None
+    friction: float = WALL_FRICTION
+    velocity: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def _check_common(self):
+        if not self.kn > 0:
+            raise ValueError(f"wall {self.name}: kn must be > 0 N/m, got {self.kn}")
+        if self.ks is not None and not self.ks > 0:
+            raise ValueError(f"wall {self.name}: ks must be > 0 N/m, got {self.ks}")
+        if not self.friction >= 0:
+            raise ValueError(f"wall {self.name}: friction must be >= 0, got {self.friction}")
+
+
+@dataclass
+class Plane(Wall):
+    """Half space {x : (x - point) . normal >= 0} is the inside."""
+    point: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+    normal: Tuple[float, float, float] = (0.0, 0.0, 1.0)
+
+
+@dataclass
+class Revolution(Wall):
+    """Profile [(rho, zeta), ...] (m) swept about ``axis`` through ``origin``."""
+    profile: Sequence[Tuple[float, float]] = field(default_factory=list)
+    origin: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+    axis: Tuple[float, float, float] = (0.0, 0.0, 1.0)
+
+
+def disc(center, normal, radius, **kw):
+    """Flat disc of ``radius`` (m) centred at ``center``, facing ``normal`` (two-sided)."""
+    return Revolution(profile=[(0.0, 0.0), (float(radius), 0.0)], origin=center, axis=normal, **kw)
+
+
+def cylinder(base, axis, radius, length, **kw):
+    """Open cylinder of ``radius`` from ``base`` along ``axis`` over ``length`` (m)."""
+    return Revolution(profile=[(float(radius), 0.0), (float(radius), float(length))],
+                      origin=base, axis=axis, **kw)
+
+
+def box(lo, hi, **kw):
+    """Six inward-facing planes bounding the box lo..hi (m)."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    walls = []
+    for axis, label in enumerate("xyz"):
+        n = np.zeros(3)
+        n[axis] = 1.0
+        walls.append(Plane(name=f"{label}lo", point=tuple(lo), normal=tuple(n), **kw))
+        walls.append(Plane(name=f"{label}hi", point=tuple(hi), normal=tuple(-n), **kw))
+    return walls
+
+
+@ti.data_oriented
+class WallSet:
+    """Taichi fields for a fixed list of walls (deleting one clears its active flag)."""
+
+    def __init__(self, walls):
+        self.specs = list(walls)
+        for w in self.specs:
+            w._check_common()
+        self.count = len(self.specs)
+        nw = max(self.count, 1)
+        segments = []
+        rows = []
+        for w in self.specs:
+            if isinstance(w, Plane):
+                frame = frame_from_axis(w.normal)
+                origin = np.asarray(w.point, float)
+                lo = hi = len(segments)
+                bounds = (0.0, 0.0, 0.0, 0.0)
+                kind = PLANE
+            elif isinstance(w, Revolution):
+                prof = np.asarray(w.profile, dtype=float)
+                if prof.ndim != 2 or prof.shape[1] != 2 or len(prof) < 2:
+                    raise ValueError(f"wall {w.name}: profile needs >= 2 points (rho, zeta)")
+                if np.any(prof[:, 0] < 0) or not np.all(np.isfinite(prof)):
+                    raise ValueError(f"wall {w.name}: profile radii must be finite and >= 0")
+                frame = frame_from_axis(w.axis)
+                origin = np.asarray(w.origin, float)
+                lo = len(segments)
+                segments.extend((prof[k], prof[k + 1]) for k in range(len(prof) - 1))
+                hi = len(segments)
+                bounds = (prof[:, 1].min(), prof[:, 1].max(), prof[:, 0].min(), prof[:, 0].max())
+                kind = REVOLUTION
+            else:
+                raise TypeError(f"unknown wall type {type(w).__name__}")
+            vel = np.asarray(w.velocity, float)
+            rows.append(dict(kind=kind, origin=origin, frame=frame, lo=lo, hi=hi, bounds=bounds,
+                             vel=vel, motion=TRANSLATE if np.any(vel != 0) else STATIC,
+                             kn=w.kn, ks=w.kn if w.ks is None else w.ks, mu=w.friction))
+        ns = max(len(segments), 1)
+        self.kind = ti.field(ti.i32, nw)
+        self.active = ti.field(ti.i32, nw)
+        self.motion = ti.field(ti.i32, nw)
+        self.kn = ti.field(float, nw)
+        self.ks = ti.field(float, nw)
+        self.mu = ti.field(float, nw)
+        self.origin0 = ti.Vector.field(3, float, nw)
+        self.frame0 = ti.Matrix.field(3, 3, float, nw)
+        self.velocity = ti.Vector.field(3, float, nw)
+        self.seg_lo = ti.field(ti.i32, nw)
+        self.seg_hi = ti.field(ti.i32, nw)
+        self.bounds = ti.Vector.field(4, float, nw)     # zeta min, zeta max, rho min, rho max
+        self.seg_a = ti.Vector.field(2, float, ns)
+        self.seg_b = ti.Vector.field(2, float, ns)
+        self.force = ti.Vector.field(3, float, nw)      # force of the balls on the wall (N)
+        self.torque = ti.Vector.field(3, float, nw)     # their torque about the wall origin (N m)
+        self.power = ti.field(float, nw)                # power the wall delivers to the balls (W)
+        for k, r in enumerate(rows):
+            self.kind[k] = r["kind"]
+            self.active[k] = 1
+            self.motion[k] = r["motion"]
+            self.kn[k] = r["kn"]
+            self.ks[k] = r["ks"]
+            self.mu[k] = r["mu"]
+            self.origin0[k] = r["origin"].tolist()
+            self.frame0[k] = r["frame"].tolist()
+            self.velocity[k] = r["vel"].tolist()
+            self.seg_lo[k] = r["lo"]
+            self.seg_hi[k] = r["hi"]
+            self.bounds[k] = list(r["bounds"])
+        for s, (a, b) in enumerate(segments):
+            self.seg_a[s] = a.tolist()
+            self.seg_b[s] = b.tolist()
+
+    def index(self, name):
+        for k, w in enumerate(self.specs):
+            if w.name == name:
+                return k
+        raise KeyError(f"no wall named {name!r}; walls: {[w.name for w in self.specs]}")
+
+    @ti.func
+    def pose(self, k, time):
+        """(origin, frame) of wall k at ``time``: frame columns map wall to world axes."""
+        origin = self.origin0[k]
+        if self.motion[k] == TRANSLATE:
+            origin += self.velocity[k] * time
+        return origin, self.frame0[k]
+
+    @ti.func
+    def point_velocity(self, k, point, time):
+        """Velocity of the wall's material point at ``point`` (rigid motion)."""
+        return self.velocity[k]
+
+    @ti.func
+    def closest(self, k, c, r, time):
+        """Contact of a sphere (centre c, radius r) with wall k.
+
+        Returns (hit, unit normal from the centre towards the wall, distance from
+        the centre to the closest surface point, that point). Walls whose
+        bounding shell is farther than r from c return hit = 0 without visiting
+        their segments.
+        """
+        origin, frame = self.pose(k, time)
+        hit = 0
+        normal = ti.Vector([0.0, 0.0, 1.0])
+        dist = 0.0
+        point = c
+        if self.kind[k] == PLANE:
+            nw = ti.Vector([frame[0, 2], frame[1, 2], frame[2, 2]])
+            dist = (c - origin).dot(nw)
+            if dist < r:
+                hit = 1
+                normal = -nw
+                point = c - dist * nw
+        else:
+            q = frame.transpose() @ (c - origin)
+            rho = ti.sqrt(q[0] * q[0] + q[1] * q[1])
+            zeta = q[2]
+            bd = self.bounds[k]
+            if zeta > bd[0] - r and zeta < bd[1] + r and rho > bd[2] - r and rho < bd[3] + r:
+                best2 = r * r
+                best = ti.Vector([0.0, 0.0])
+                for s in range(self.seg_lo[k], self.seg_hi[k]):
+                    a = self.seg_a[s]
+                    ab = self.seg_b[s] - a
+                    pq = ti.Vector([rho, zeta]) - a
+                    u = ti.math.clamp(pq.dot(ab) / ab.dot(ab), 0.0, 1.0)
+                    cp = a + u * ab
+                    d2 = (ti.Vector([rho, zeta]) - cp).norm_sqr()
+                    if d2 < best2:
+                        best2 = d2
+                        best = cp
+                        hit = 1
+                if hit == 1 and best2 > 0.0:
+                    er = ti.Vector([1.0, 0.0, 0.0])
+                    if rho > 0.0:
+                        er = ti.Vector([q[0] / rho, q[1] / rho, 0.0])
+                    local = best[0] * er + ti.Vector([0.0, 0.0, best[1]])
+                    point = origin + frame @ local
+                    dist = ti.sqrt(best2)
+                    normal = (point - c) / dist
+                else:
+                    hit = 0
+        return hit, normal, dist, point

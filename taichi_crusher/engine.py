@@ -1,8 +1,10 @@
 """The DEM engine: fields, neighbour list, contact forces and time stepping.
 
 One :class:`Engine` owns the Taichi fields of one scene at a fixed capacity;
-growing past it builds a new engine (see :meth:`Engine.grown`), whose kernels
-compile for the new fields.
+growing past it takes a larger engine and copies the state over
+(:meth:`Engine.copy_from`); its kernels compile for the new fields. Engines are
+pooled by shape (:func:`acquire`), so scenes of the same shape in one process
+reuse compiled kernels.
 
 Step (velocity Verlet, Allen & Tildesley 1987, as in most DEM codes):
 
@@ -27,6 +29,8 @@ capacity (on overflow it stops with the current list intact, the host grows
 the engine and finishes the pending step), fills rows carrying each pair's
 shear-spring history over from the old buffer, then flips the parity.
 """
+import weakref
+
 import numpy as np
 import taichi as ti
 from taichi.lang.util import to_numpy_type
@@ -37,6 +41,7 @@ from .walls import WallSet
 
 OK, PAIR_OVERFLOW, OUT_OF_DOMAIN, NON_FINITE = 0, 1, 2, 3
 STEP, PRIME, COMPLETE = 0, 1, 2   # cycle modes
+MAX_CELLS_PER_BALL, MIN_CELL_CAP = 64, 1 << 18   # grid size cap (cells per ball slot, floor)
 STATUS_TEXT = {OK: "ok", PAIR_OVERFLOW: "neighbour pair capacity exceeded",
                OUT_OF_DOMAIN: "ball left the simulation domain",
                NON_FINITE: "non-finite position or velocity"}
@@ -59,8 +64,13 @@ class Engine:
         self.wall_specs = list(walls)
         self.domain_lo = tuple(float(v) for v in domain_lo)
         self.domain_hi = tuple(float(v) for v in domain_hi)
-        self.cell_size = float(cell_size)
         self.skin = float(skin)
+        # A dense grid over a large domain with small balls would hold more cells
+        # than balls by orders of magnitude; coarser cells stay correct (any cell
+        # >= 2 r_max + skin is), so cap the count.
+        extent = np.subtract(self.domain_hi, self.domain_lo)
+        max_cells = max(MAX_CELLS_PER_BALL * self.capacity, MIN_CELL_CAP)
+        self.cell_size = max(float(cell_size), float(np.cbrt(np.prod(extent) / max_cells)))
         self.rotation = bool(rotation)
         self.local_damping = bool(local_damping)
         dims = np.maximum(np.ceil((np.subtract(self.domain_hi, self.domain_lo)) / self.cell_size), 1).astype(int)
@@ -441,6 +451,35 @@ class Engine:
                         total += 1
         return total
 
+    # ------------------------------------------------------------------ reuse
+    @staticmethod
+    def key(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin, rotation=True,
+            local_damping=False):
+        """Everything the compiled kernels depend on: equal keys can share an engine."""
+        return (int(capacity), int(pair_capacity), WallSet.shape_of(walls),
+                tuple(map(float, domain_lo)), tuple(map(float, domain_hi)), float(cell_size),
+                float(skin), bool(rotation), bool(local_damping))
+
+    @ti.kernel
+    def _clear_lists(self):
+        for b, i in self.row_start:
+            self.row_start[b, i] = 0
+        for i, k in self.wall_fs:
+            self.wall_fs[i, k] = ti.Vector([0.0, 0.0, 0.0])
+
+    def reset(self, walls):
+        """Empty the engine for a new scene with walls of the same shape."""
+        self.walls.load(walls)
+        self.wall_specs = list(walls)
+        self.p.from_numpy({"x": np.zeros((0, 3))})
+        self._clear_lists()
+        for name in ("n_alloc", "status", "bad_ball", "steps_done", "rebuilds", "parity"):
+            getattr(self, name)[None] = 0
+        for name in ("time", "dt", "max_disp2", "beta_n", "beta_s", "mu", "alpha"):
+            getattr(self, name)[None] = 0.0
+        self.need_rebuild[None] = 1
+        self.gravity[None] = [0.0, 0.0, -9.81]
+
     # ------------------------------------------------------------------ host side
     def pairs(self):
         """Current neighbour pairs (i, j), i < j, as an (P, 2) int array (for tests)."""
@@ -455,15 +494,6 @@ class Engine:
         return {name: getattr(self, name)[None] for name in
                 ("n_alloc", "time", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
                  "need_rebuild", "rebuilds", "parity")} | {"gravity": self.gravity[None].to_numpy()}
-
-    def grown(self, capacity=None, pair_capacity=None):
-        """A copy of this engine with more ball or pair capacity (state carried over)."""
-        capacity = self.capacity if capacity is None else int(capacity)
-        pair_capacity = self.pair_capacity if pair_capacity is None else int(pair_capacity)
-        new = Engine(capacity, pair_capacity, self.wall_specs, self.domain_lo, self.domain_hi,
-                     self.cell_size, self.skin, self.rotation, self.local_damping)
-        new.copy_from(self)
-        return new
 
     def copy_from(self, other):
         """Copy balls, scalars, wall state and contact history from ``other``."""
@@ -497,3 +527,28 @@ class Engine:
             self.nb_fs.from_numpy(nbf)
             self.parity[None] = 0
         self.need_rebuild[None] = 1
+
+
+_POOL = {}
+
+
+def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
+            rotation=True, local_damping=False):
+    """An engine for ``owner``: a free pooled one with the same key (reset), or a new one.
+
+    Compiling the step kernel for a new engine takes seconds (its fields are new),
+    so engines whose owner has been garbage collected are kept and reused by
+    later scenes of the same shape (test suites, sweep cases in one process).
+    """
+    key = Engine.key(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
+                     rotation, local_damping)
+    for engine, ref in _POOL.get(key, []):
+        if ref() is None:
+            engine.reset(walls)
+            _POOL[key] = [(e, r) for e, r in _POOL[key] if e is not engine] + \
+                         [(engine, weakref.ref(owner))]
+            return engine
+    engine = Engine(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
+                    rotation, local_damping)
+    _POOL.setdefault(key, []).append((engine, weakref.ref(owner)))
+    return engine

@@ -17,7 +17,8 @@ import math
 import numpy as np
 
 from . import runtime
-from .engine import Engine, OK, PAIR_OVERFLOW, STATUS_TEXT, STEP
+from . import engine as engine_pool
+from .engine import OK, PAIR_OVERFLOW, STATUS_TEXT, STEP
 
 #: Below this many balls one serial launch of many steps beats parallel
 #: launches of one step each on the 2-core reference machine (bench/throughput.py).
@@ -85,9 +86,10 @@ class Simulation:
         lo, hi = (np.asarray(c, float) for c in domain)
         if not np.all(hi > lo):
             raise ValueError(f"domain hi {hi} must exceed lo {lo} in every axis")
-        self.engine = Engine(capacity, pair_capacity or 8 * capacity, walls, lo, hi,
-                             cell_size=2.0 * max_radius + skin, skin=skin, rotation=rotation,
-                             local_damping=contact.local_damping > 0)
+        self.engine = engine_pool.acquire(self, capacity, pair_capacity or 8 * capacity, walls, lo,
+                                          hi, cell_size=2.0 * max_radius + skin, skin=skin,
+                                          rotation=rotation,
+                                          local_damping=contact.local_damping > 0)
         e = self.engine
         e.gravity[None] = list(map(float, gravity))
         e.beta_n[None] = contact.damping_ratio
@@ -190,7 +192,6 @@ class Simulation:
     def delete_wall(self, name):
         k = self.wall_index(name)
         self.engine.walls.active[k] = 0
-        self.engine.wall_fs.fill(0.0) if self.engine.n_walls == 1 else None
 
     def wall_load(self, name):
         """(force, torque, power) the balls exert on / the wall delivers, last evaluation."""
@@ -231,7 +232,12 @@ class Simulation:
             self._check()
 
     def _grow(self, capacity=None, pair_capacity=None):
-        self.engine = self.engine.grown(capacity, pair_capacity)
+        e = old = self.engine
+        self.engine = engine_pool.acquire(
+            self, e.capacity if capacity is None else capacity,
+            e.pair_capacity if pair_capacity is None else pair_capacity, e.wall_specs,
+            e.domain_lo, e.domain_hi, e.cell_size, e.skin, e.rotation, e.local_damping)
+        self.engine.copy_from(old)
 
     def _check(self):
         """Handle the engine status: grow on pair overflow, raise on errors."""

@@ -12,12 +12,10 @@ from taichi.lang.util import to_numpy_type
 
 vec3 = ti.types.vector(3, float)
 
-#: Per-ball arrays and their trailing shape (besides the ball index).
-BALL_ARRAYS = {
-    "x": (3,), "v": (3,), "w": (3,), "f": (3,), "t": (3,),
-    "x_build": (3,), "radius": (), "mass": (), "inertia": (), "kn": (), "ks": (),
-    "strength": (), "generation": (), "active": (), "ident": (),
-}
+#: Per-ball arrays by kind (each a field of the same name).
+VECTORS = ("x", "v", "w", "f", "t", "x_build")
+SCALARS = ("radius", "mass", "inertia", "kn", "ks", "strength")
+INTEGERS = ("generation", "active", "ident")
 
 
 @ti.data_oriented
@@ -46,18 +44,71 @@ class ParticleStore:
 
     def to_numpy(self, n=None):
         """Dict of numpy arrays for slots 0..n-1 (default: all allocated)."""
-        n = self.n if n is None else n
-        return {name: getattr(self, name).to_numpy()[:n] for name in BALL_ARRAYS}
+        n = self.n if n is None else int(n)
+        real = to_numpy_type(self.radius.dtype)
+        vec = np.zeros((max(n, 1), len(VECTORS), 3), real)
+        sca = np.zeros((max(n, 1), len(SCALARS)), real)
+        ints = np.zeros((max(n, 1), len(INTEGERS)), np.int32)
+        if n:
+            self._dump(n, vec, sca, ints)
+        out = {name: vec[:n, k] for k, name in enumerate(VECTORS)}
+        out.update({name: sca[:n, k] for k, name in enumerate(SCALARS)})
+        out.update({name: ints[:n, k] for k, name in enumerate(INTEGERS)})
+        return out
 
     def from_numpy(self, arrays):
-        """Load arrays of equal length n <= capacity (missing ones are zero)."""
+        """Load arrays of equal length n <= capacity into slots 0..n-1 (missing ones: zero).
+
+        Slots n..capacity-1 are cleared (inactive).
+        """
         n = len(arrays["x"])
         if n > self.capacity:
             raise ValueError(f"{n} balls exceed the store capacity {self.capacity}")
-        for name, trailing in BALL_ARRAYS.items():
-            field = getattr(self, name)
-            full = np.zeros((self.capacity,) + trailing, dtype=to_numpy_type(field.dtype))
+        real = to_numpy_type(self.radius.dtype)
+        vec = np.zeros((max(n, 1), len(VECTORS), 3), real)
+        sca = np.zeros((max(n, 1), len(SCALARS)), real)
+        ints = np.zeros((max(n, 1), len(INTEGERS)), np.int32)
+        for k, name in enumerate(VECTORS):
             if name in arrays:
-                full[:n] = arrays[name]
-            field.from_numpy(full)
+                vec[:n, k] = arrays[name]
+        for k, name in enumerate(SCALARS):
+            if name in arrays:
+                sca[:n, k] = arrays[name]
+        for k, name in enumerate(INTEGERS):
+            if name in arrays:
+                ints[:n, k] = arrays[name]
+        self._load(n, vec, sca, ints)
         self.n = n
+
+    @ti.kernel
+    def _dump(self, n: ti.i32, vec: ti.types.ndarray(), sca: ti.types.ndarray(),
+              ints: ti.types.ndarray()):
+        for i in range(n):
+            for k in ti.static(range(len(VECTORS))):
+                value = ti.static(getattr(self, VECTORS[k]))[i]
+                for d in ti.static(range(3)):
+                    vec[i, k, d] = value[d]
+            for k in ti.static(range(len(SCALARS))):
+                sca[i, k] = ti.static(getattr(self, SCALARS[k]))[i]
+            for k in ti.static(range(len(INTEGERS))):
+                ints[i, k] = ti.static(getattr(self, INTEGERS[k]))[i]
+
+    @ti.kernel
+    def _load(self, n: ti.i32, vec: ti.types.ndarray(), sca: ti.types.ndarray(),
+              ints: ti.types.ndarray()):
+        for i in range(self.capacity):
+            if i < n:
+                for k in ti.static(range(len(VECTORS))):
+                    ti.static(getattr(self, VECTORS[k]))[i] = ti.Vector(
+                        [vec[i, k, 0], vec[i, k, 1], vec[i, k, 2]])
+                for k in ti.static(range(len(SCALARS))):
+                    ti.static(getattr(self, SCALARS[k]))[i] = sca[i, k]
+                for k in ti.static(range(len(INTEGERS))):
+                    ti.static(getattr(self, INTEGERS[k]))[i] = ints[i, k]
+            else:
+                for k in ti.static(range(len(VECTORS))):
+                    ti.static(getattr(self, VECTORS[k]))[i] = ti.Vector([0.0, 0.0, 0.0])
+                for k in ti.static(range(len(SCALARS))):
+                    ti.static(getattr(self, SCALARS[k]))[i] = 0.0
+                for k in ti.static(range(len(INTEGERS))):
+                    ti.static(getattr(self, INTEGERS[k]))[i] = 0

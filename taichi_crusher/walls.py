@@ -108,14 +108,42 @@ class WallSet:
     """Taichi fields for a fixed list of walls (deleting one clears its active flag)."""
 
     def __init__(self, walls):
-        self.specs = list(walls)
-        for w in self.specs:
-            w._check_common()
-        self.count = len(self.specs)
+        rows, segments = self._rows(walls)
+        self.count = len(rows)
+        self.n_segments = len(segments)
         nw = max(self.count, 1)
+        ns = max(self.n_segments, 1)
+        self.kind = ti.field(ti.i32, nw)
+        self.active = ti.field(ti.i32, nw)
+        self.motion = ti.field(ti.i32, nw)
+        self.kn = ti.field(float, nw)
+        self.ks = ti.field(float, nw)
+        self.mu = ti.field(float, nw)
+        self.origin0 = ti.Vector.field(3, float, nw)
+        self.frame0 = ti.Matrix.field(3, 3, float, nw)
+        self.velocity = ti.Vector.field(3, float, nw)
+        self.seg_lo = ti.field(ti.i32, nw)
+        self.seg_hi = ti.field(ti.i32, nw)
+        self.bounds = ti.Vector.field(4, float, nw)     # zeta min, zeta max, rho min, rho max
+        self.seg_a = ti.Vector.field(2, float, ns)
+        self.seg_b = ti.Vector.field(2, float, ns)
+        self.force = ti.Vector.field(3, float, nw)      # force of the balls on the wall (N)
+        self.torque = ti.Vector.field(3, float, nw)     # their torque about the wall origin (N m)
+        self.power = ti.field(float, nw)                # power the wall delivers to the balls (W)
+        self.load(walls)
+
+    @staticmethod
+    def shape_of(walls):
+        """(walls, segments): what the field sizes depend on."""
+        rows, segments = WallSet._rows(walls)
+        return len(rows), len(segments)
+
+    @staticmethod
+    def _rows(walls):
         segments = []
         rows = []
-        for w in self.specs:
+        for w in walls:
+            w._check_common()
             if isinstance(w, Plane):
                 frame = frame_from_axis(w.normal)
                 origin = np.asarray(w.point, float)
@@ -141,24 +169,14 @@ class WallSet:
             rows.append(dict(kind=kind, origin=origin, frame=frame, lo=lo, hi=hi, bounds=bounds,
                              vel=vel, motion=TRANSLATE if np.any(vel != 0) else STATIC,
                              kn=w.kn, ks=w.kn if w.ks is None else w.ks, mu=w.friction))
-        ns = max(len(segments), 1)
-        self.kind = ti.field(ti.i32, nw)
-        self.active = ti.field(ti.i32, nw)
-        self.motion = ti.field(ti.i32, nw)
-        self.kn = ti.field(float, nw)
-        self.ks = ti.field(float, nw)
-        self.mu = ti.field(float, nw)
-        self.origin0 = ti.Vector.field(3, float, nw)
-        self.frame0 = ti.Matrix.field(3, 3, float, nw)
-        self.velocity = ti.Vector.field(3, float, nw)
-        self.seg_lo = ti.field(ti.i32, nw)
-        self.seg_hi = ti.field(ti.i32, nw)
-        self.bounds = ti.Vector.field(4, float, nw)     # zeta min, zeta max, rho min, rho max
-        self.seg_a = ti.Vector.field(2, float, ns)
-        self.seg_b = ti.Vector.field(2, float, ns)
-        self.force = ti.Vector.field(3, float, nw)      # force of the balls on the wall (N)
-        self.torque = ti.Vector.field(3, float, nw)     # their torque about the wall origin (N m)
-        self.power = ti.field(float, nw)                # power the wall delivers to the balls (W)
+        return rows, segments
+
+    def load(self, walls):
+        """Write wall data (same counts as at allocation) and activate every wall."""
+        rows, segments = self._rows(walls)
+        if (len(rows), len(segments)) != (self.count, self.n_segments):
+            raise ValueError("wall set shape changed; build a new WallSet")
+        self.specs = list(walls)
         for k, r in enumerate(rows):
             self.kind[k] = r["kind"]
             self.active[k] = 1
@@ -172,6 +190,9 @@ class WallSet:
             self.seg_lo[k] = r["lo"]
             self.seg_hi[k] = r["hi"]
             self.bounds[k] = list(r["bounds"])
+            self.force[k] = [0.0, 0.0, 0.0]
+            self.torque[k] = [0.0, 0.0, 0.0]
+            self.power[k] = 0.0
         for s, (a, b) in enumerate(segments):
             self.seg_a[s] = a.tolist()
             self.seg_b[s] = b.tolist()

@@ -34,7 +34,7 @@ def two_ball_impact(beta, v=1.0, dt_safety=0.01):
     Returns (restitution, contact duration, peak overlap) measured with
     sub-step linear interpolation of the overlap's sign changes.
     """
-    sim = Simulation(domain=([-1, -1, -1], [1, 1, 1]), max_radius=R, gravity=NO_GRAVITY,
+    sim = Simulation(domain=([-0.1, -0.1, -0.1], [0.1, 0.1, 0.1]), max_radius=R, gravity=NO_GRAVITY,
                      material=Material(RHO, E), contact=Contact(damping_ratio=beta, friction=0.0),
                      dt_safety=dt_safety, kernel_mode="serial")
     gap = 1e-7
@@ -89,7 +89,8 @@ def oblique_impact(theta_deg, dt_safety=0.02):
     Returns (tangential restitution v_t'/v_t, spin w_y after, normal restitution).
     """
     beta = beta_for(CO_E_N)
-    sim = Simulation(domain=([-1, -1, -1], [1, 1, 1]), walls=[walls.Plane(friction=CO_MU)],
+    sim = Simulation(domain=([-0.05, -0.05, -0.01], [0.05, 0.05, 0.05]),
+                     walls=[walls.Plane(friction=CO_MU)],
                      max_radius=CO_R, gravity=NO_GRAVITY, material=Material(CO_RHO, CO_E),
                      contact=Contact(damping_ratio=beta, friction=CO_MU), dt_safety=dt_safety,
                      kernel_mode="serial")
@@ -162,7 +163,7 @@ def test_incline(theta_deg, rolls):
     th = math.radians(theta_deg)
     assert (math.tan(th) <= 3.5 * mu) == rolls
     gravity = (g * math.sin(th), 0.0, -g * math.cos(th))
-    sim = Simulation(domain=([-1, -1, -1], [5, 1, 1]), walls=[walls.Plane(friction=mu)],
+    sim = Simulation(domain=([-0.1, -0.1, -0.1], [0.6, 0.1, 0.1]), walls=[walls.Plane(friction=mu)],
                      max_radius=R, gravity=gravity, material=Material(RHO, E),
                      contact=Contact(damping_ratio=0.11, friction=mu), kernel_mode="serial",
                      dt_safety=0.1)

@@ -192,23 +192,23 @@ class Engine:
                 if self.p.active[i]:
                     count = self.scan_row(i, False, new, old)
                 self.row_start[new, i + 1] = count
-        for _ in range(1):
-            if self.status[None] == OK and self.need_rebuild[None]:
-                self.row_start[new, 0] = 0
-                for i in range(n):
-                    self.row_start[new, i + 1] += self.row_start[new, i]
-                if self.row_start[new, n] > self.pair_capacity:
-                    self.status[None] = PAIR_OVERFLOW
+        # top-level statements: one serial task (a parallel loop of 1 costs tens of us)
+        if self.status[None] == OK and self.need_rebuild[None]:
+            self.row_start[new, 0] = 0
+            for i in range(n):
+                self.row_start[new, i + 1] += self.row_start[new, i]
+            if self.row_start[new, n] > self.pair_capacity:
+                self.status[None] = PAIR_OVERFLOW
         for i in range(n):
             if self.status[None] == OK and self.need_rebuild[None]:
                 if self.p.active[i]:
                     self.scan_row(i, True, new, old)
                 self.p.x_build[i] = self.p.x[i]
-        for _ in range(1):
-            if self.status[None] == OK and self.need_rebuild[None]:
-                self.parity[None] = new
-                self.need_rebuild[None] = 0
-                self.rebuilds[None] += 1
+        # top-level statements: one serial task (a parallel loop of 1 costs tens of us)
+        if self.status[None] == OK and self.need_rebuild[None]:
+            self.parity[None] = new
+            self.need_rebuild[None] = 0
+            self.rebuilds[None] += 1
 
     # ------------------------------------------------------------------ motion
     @ti.func
@@ -236,14 +236,14 @@ class Engine:
                     self.status[None] = code
                     self.bad_ball[None] = i
                 ti.atomic_max(self.max_disp2[None], (x - self.p.x_build[i]).norm_sqr())
-        for _ in range(1):
-            if self.status[None] == OK:
-                self.time[None] += dt
-                if self.max_disp2[None] > 0.25 * self.skin * self.skin:
-                    self.need_rebuild[None] = 1
-                self.max_disp2[None] = 0.0
-                if self.need_rebuild[None]:
-                    self.build_grid()
+        # top-level statements: one serial task (a parallel loop of 1 costs tens of us)
+        if self.status[None] == OK:
+            self.time[None] += dt
+            if self.max_disp2[None] > 0.25 * self.skin * self.skin:
+                self.need_rebuild[None] = 1
+            self.max_disp2[None] = 0.0
+            if self.need_rebuild[None]:
+                self.build_grid()
 
     # ------------------------------------------------------------------ forces
     @ti.func
@@ -328,11 +328,12 @@ class Engine:
     def force_phases(self, dt_inc, kick):
         """Forces at the current state, then (if ``kick``) the closing half kick."""
         n = self.n_alloc[None]
-        for k in range(self.n_walls):
-            if self.status[None] == OK:
-                self.walls.force[k] = ti.Vector([0.0, 0.0, 0.0])
-                self.walls.torque[k] = ti.Vector([0.0, 0.0, 0.0])
-                self.walls.power[k] = 0.0
+        if self.status[None] == OK:   # serial task
+            for k in range(self.n_walls):
+                if self.status[None] == OK:
+                    self.walls.force[k] = ti.Vector([0.0, 0.0, 0.0])
+                    self.walls.torque[k] = ti.Vector([0.0, 0.0, 0.0])
+                    self.walls.power[k] = 0.0
         for i in range(n):
             if self.status[None] == OK and self.p.active[i]:
                 self.wall_forces(i, dt_inc)
@@ -354,9 +355,9 @@ class Engine:
                     self.p.t[i] = tq
                 if kick:
                     self.kick(i, 0.5 * self.dt[None])
-        for _ in range(1):
-            if self.status[None] == OK and kick:
-                self.steps_done[None] += 1
+        # top-level statements: one serial task (a parallel loop of 1 costs tens of us)
+        if self.status[None] == OK and kick:
+            self.steps_done[None] += 1
 
     @ti.func
     def cycle(self, mode):
@@ -366,7 +367,7 @@ class Engine:
         if mode == STEP:
             self.kick_drift_phase(dt)
         else:
-            for _ in range(1):
+            if self.status[None] == OK:   # serial task
                 self.need_rebuild[None] = 1
                 self.build_grid()
         self.rebuild_phases()
@@ -386,9 +387,27 @@ class Engine:
                 self.cycle(mode)
 
     @ti.kernel
-    def advance_parallel(self):
-        """One step, each phase a parallel task."""
-        self.cycle(STEP)
+    def parallel_kick_drift(self) -> ti.i32:
+        """Step part 1 in parallel tasks; returns 1 when the list must be rebuilt."""
+        self.kick_drift_phase(self.dt[None])
+        return self.need_rebuild[None] * (self.status[None] == OK)
+
+    @ti.kernel
+    def parallel_rebuild(self):
+        """Step part 2 (only launched when needed: each parallel task costs tens of us)."""
+        self.rebuild_phases()
+
+    @ti.kernel
+    def parallel_forces(self):
+        """Step part 3: forces and the closing half kick."""
+        self.force_phases(self.dt[None], True)
+
+    def advance_parallel(self, nsteps):
+        """``nsteps`` steps, each phase a parallel task."""
+        for _ in range(nsteps):
+            if self.parallel_kick_drift():
+                self.parallel_rebuild()
+            self.parallel_forces()
 
     def prime(self):
         """Grid, list and forces for the current state (no time passes)."""

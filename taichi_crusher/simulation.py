@@ -20,9 +20,10 @@ from . import runtime
 from . import engine as engine_pool
 from .engine import OK, PAIR_OVERFLOW, STATUS_TEXT, STEP
 
-#: Below this many balls one serial launch of many steps beats parallel
-#: launches of one step each on the 2-core reference machine (bench/throughput.py).
-SERIAL_BELOW = 6000
+#: Below this many balls one serial launch of many steps beats parallel (atomic,
+#: multi-task) launches on the 2-core reference machine: bench/throughput.py measured
+#: serial 6.2 vs parallel-2-threads 3.3 M particle-steps/s at N = 20,000.
+SERIAL_BELOW = 100_000
 
 
 @dataclass(frozen=True)
@@ -227,8 +228,7 @@ class Simulation:
             if self.serial():
                 self.engine.advance_serial(todo, STEP)
             else:
-                for _ in range(todo):
-                    self.engine.advance_parallel()
+                self.engine.advance_parallel(todo)
             self._check()
 
     def _grow(self, capacity=None, pair_capacity=None):

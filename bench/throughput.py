@@ -1,0 +1,145 @@
+"""Throughput benchmark on the settling-box case of ../shared/bench/README.md.
+
+N monodisperse spheres (R = 5 mm, 2650 kg/m^3) in a box of six planes, linear
+spring-dashpot with shear history and Coulomb friction 0.37, rotation on,
+contact kn = 7e8 N/m, kt = 2e8 N/m, dt = 2.8e-7 s, 1 mm skin. Loads the
+position files that ../shared/bench/peers/run_peers.sh writes, so every code
+steps the same balls, and (with --peers) runs that script in the same
+invocation so the ratios come from one run on one machine.
+
+    python bench/throughput.py --data /work/peer_bench/data --peers --out bench/out
+
+Each of our cases runs in its own process (threads are a process setting in
+Taichi). Prints a table and writes throughput.csv: code, state, N, mode,
+threads, us_per_step, Mparticle_steps_per_s, contacts_per_particle, commit,
+machine.
+"""
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+PEERS = os.path.join(ROOT, "..", "shared", "bench", "peers", "run_peers.sh")
+R, RHO, DT = 0.005, 2650.0, 2.8e-7
+KN_PAIR, KT_PAIR = 7e8, 2e8          # contact stiffness of two equal balls (springs in series)
+STEPS = {2000: 2000, 20000: 500, 200000: 100}
+WARMUP = 10
+
+
+def worker(args):
+    import numpy as np
+    from taichi_crusher import runtime, walls
+    from taichi_crusher.simulation import Contact, Material, Simulation
+    runtime.init(threads=args.threads)
+    name = "pos_settled_%d.txt" if args.state == "settled" else "pos_%d.txt"
+    path = os.path.join(args.data, name % args.n)
+    with open(path) as fh:
+        L = float(fh.readline().strip("# \n"))
+    x = np.loadtxt(path)
+    # per-ball stiffness twice the pair value: two equal springs in series give the pair value
+    kn_ball = 2 * KN_PAIR
+    mat = Material(density=RHO, youngs_modulus=kn_ball / (4 * R), stiffness_ratio=KT_PAIR / KN_PAIR)
+    sim = Simulation(domain=([-0.002] * 3, [L + 0.002] * 3),
+                     walls=walls.box([0] * 3, [L] * 3, kn=kn_ball, ks=2 * KT_PAIR),
+                     max_radius=R, material=mat, contact=Contact(damping_ratio=0.11, friction=0.37),
+                     dt=DT, skin_ratio=0.001 / R, kernel_mode=args.mode, capacity=len(x),
+                     chunk_steps=10**9)
+    sim.add_balls(x, R)
+    sim.run(steps=WARMUP)
+    steps = STEPS.get(args.n, 100)
+    t0 = time.perf_counter()
+    sim.run(steps=steps)
+    wall = time.perf_counter() - t0
+    print(json.dumps(dict(us_per_step=wall / steps * 1e6, Mps=args.n * steps / wall / 1e6,
+                          contacts_per_particle=2 * sim.engine.contact_count() / args.n,
+                          rebuilds=int(sim.engine.rebuilds[None]))))
+
+
+def commit():
+    try:
+        return subprocess.check_output(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+                                       text=True).strip()
+    except Exception:
+        return "unknown"
+
+
+def machine():
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next(l.split(":", 1)[1].strip() for l in fh if l.startswith("model name"))
+    except Exception:
+        pass
+    return f"{cpu}, {os.cpu_count()} cores"
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--data", default="/work/peer_bench/data", help="folder of pos_*.txt files")
+    p.add_argument("--ns", default="2000,20000", help="ball counts")
+    p.add_argument("--states", default="settled,dilute")
+    p.add_argument("--modes", default="serial,parallel")
+    p.add_argument("--threads", default="1,2")
+    p.add_argument("--peers", action="store_true", help="also run run_peers.sh in this run")
+    p.add_argument("--out", default=os.path.join(HERE, "out"))
+    p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    p.add_argument("--n", type=int)
+    p.add_argument("--state")
+    p.add_argument("--mode")
+    args, _ = p.parse_known_args()
+    if args.worker:
+        args.threads = int(args.threads)
+        return worker(args)
+    import pandas as pd
+    rows = []
+    for n in map(int, args.ns.split(",")):
+        for state in args.states.split(","):
+            for mode in args.modes.split(","):
+                for threads in map(int, args.threads.split(",")):
+                    if mode == "serial" and threads != 1:
+                        continue
+                    cmd = [sys.executable, __file__, "--worker", "--data", args.data, "--n", str(n),
+                           "--state", state, "--mode", mode, "--threads", str(threads)]
+                    res = subprocess.run(cmd, capture_output=True, text=True)
+                    line = [l for l in res.stdout.splitlines() if l.startswith("{")]
+                    if res.returncode or not line:
+                        print(res.stderr[-2000:], file=sys.stderr)
+                        raise SystemExit(f"worker failed: {' '.join(cmd)}")
+                    r = json.loads(line[-1])
+                    rows.append(dict(code="taichi_crusher", state=state, N=n, mode=mode,
+                                     threads=threads, us_per_step=r["us_per_step"],
+                                     Mparticle_steps_per_s=r["Mps"],
+                                     contacts_per_particle=r["contacts_per_particle"]))
+                    print(rows[-1], flush=True)
+    if args.peers:
+        work = os.path.join(args.out, "peers")
+        env = dict(os.environ, REPS="1", NS=" ".join(args.ns.split(",")), DO_YADE="0")
+        os.makedirs(work, exist_ok=True)
+        # reuse the settled beds already in --data
+        if os.path.abspath(os.path.join(work, "data")) != os.path.abspath(args.data):
+            if os.path.islink(os.path.join(work, "data")) or not os.path.exists(os.path.join(work, "data")):
+                if os.path.islink(os.path.join(work, "data")):
+                    os.unlink(os.path.join(work, "data"))
+                os.symlink(os.path.abspath(args.data), os.path.join(work, "data"))
+        subprocess.run(["bash", PEERS, work], env=env, check=True)
+        for line in open(os.path.join(work, "peers.tsv")):
+            code, state, n, ranks, rep, us, mps, cpp = line.split("\t")
+            rows.append(dict(code=code, state=state, N=int(n), mode="mpi", threads=int(ranks),
+                             us_per_step=float(us), Mparticle_steps_per_s=float(mps),
+                             contacts_per_particle=float(cpp)))
+    table = pd.DataFrame(rows)
+    table["commit"] = commit()
+    table["machine"] = machine()
+    os.makedirs(args.out, exist_ok=True)
+    from taichi_crusher.io import write_csv
+    write_csv(table, os.path.join(args.out, "throughput.csv"))
+    print(table.to_string(index=False))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,213 @@
+"""Engine invariants: neighbour search, energy conservation, statics, growth, dt."""
+import math
+
+import numpy as np
+import pytest
+
+from taichi_crusher import feed, walls
+from taichi_crusher.simulation import Contact, Material, Simulation, SimulationError
+
+NO_GRAVITY = (0.0, 0.0, 0.0)
+
+
+def brute_pairs(x, r, extra):
+    """All pairs i < j with |x_i - x_j| < r_i + r_j + extra (O(n^2) reference)."""
+    d = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=-1)
+    cut = r[:, None] + r[None, :] + extra
+    i, j = np.nonzero(np.triu(d < cut, k=1))
+    return set(zip(i.tolist(), j.tolist()))
+
+
+def polydisperse_bed(rng, n_big=150, n_small=600, size=0.2):
+    """Balls of 14-28 mm with 2 mm fragments among them, at random (overlaps allowed)."""
+    r = np.concatenate([rng.uniform(0.007, 0.014, n_big), np.full(n_small, 0.001)])
+    x = rng.uniform(0.0, size, (len(r), 3))
+    return x, r
+
+
+def test_broadphase_matches_brute_force_on_polydisperse_packing():
+    """Verlet list = brute-force set of pairs within r_i + r_j + skin, exactly."""
+    rng = np.random.default_rng(7)
+    x, r = polydisperse_bed(rng)
+    sim = Simulation(domain=([-0.01] * 3, [0.21] * 3), max_radius=0.014, gravity=NO_GRAVITY,
+                     capacity=len(r), kernel_mode="serial")
+    sim.add_balls(x, r)
+    sim.prime()
+    listed = set(map(tuple, sim.engine.pairs().tolist()))
+    assert listed == brute_pairs(x, r, sim.engine.skin)
+    assert len(listed) > 150
+
+
+@pytest.mark.parametrize("mode", ["serial", "parallel"])
+def test_broadphase_after_moving_past_the_skin(mode):
+    """After several rebuilds the list holds every overlapping pair, and equals the
+    brute-force cutoff set at the positions of its last build."""
+    rng = np.random.default_rng(11)
+    d = np.concatenate([rng.uniform(0.014, 0.028, 60), np.full(200, 0.002)])
+    x = feed.place_in_box(d, [0, 0, 0], [0.15, 0.15, 0.15], rng)
+    v = rng.normal(0, 2.0, (len(d), 3))
+    sim = Simulation(domain=([-0.01] * 3, [0.16] * 3), walls=walls.box([0] * 3, [0.15] * 3),
+                     max_radius=0.014, gravity=NO_GRAVITY, material=Material(youngs_modulus=1e8),
+                     capacity=len(d), kernel_mode=mode)
+    sim.add_balls(x, d / 2, v=v)
+    sim.run(duration=0.02)
+    assert sim.engine.rebuilds[None] >= 5
+    b = sim.engine.p.to_numpy(sim.n)
+    listed = set(map(tuple, sim.engine.pairs().tolist()))
+    assert listed == brute_pairs(b["x_build"], b["radius"], sim.engine.skin)
+    touching = brute_pairs(b["x"], b["radius"], 0.0)
+    assert touching and touching <= listed
+    assert sim.engine.contact_count() == len(touching)
+
+
+def gas(dt_safety, steps, seed=5):
+    """500 balls, beta = mu = 0, no gravity, in a box of frictionless planes."""
+    rng = np.random.default_rng(seed)
+    d = rng.uniform(0.008, 0.012, 500)
+    L = 0.2
+    x = feed.place_in_box(d, [0, 0, 0], [L] * 3, rng)
+    sim = Simulation(domain=([-0.01] * 3, [L + 0.01] * 3),
+                     walls=walls.box([0] * 3, [L] * 3, friction=0.0), max_radius=0.006,
+                     gravity=NO_GRAVITY, material=Material(youngs_modulus=1e8),
+                     contact=Contact(damping_ratio=0.0, friction=0.0), dt_safety=dt_safety,
+                     capacity=500, kernel_mode="serial", chunk_steps=steps // 100)
+    sim.add_balls(x, d / 2, v=rng.normal(0, 1.0, (500, 3)))
+    sim.prime()
+    e0 = sim.energy()["total"]
+    worst = 0.0
+    while sim.steps < steps:
+        sim.run(steps=steps // 100)
+        worst = max(worst, abs(sim.energy()["total"] - e0) / e0)
+    return worst, sim
+
+
+def test_energy_conservation_and_convergence():
+    """NVE gas: |E - E0| / E0 < 1e-4 over 1e5 steps; error falls >= 3x when dt halves.
+
+    Velocity Verlet is second order: halving dt should divide the energy error
+    by about 4 (Allen & Tildesley, Computer Simulation of Liquids, §3.2).
+    E = kinetic + rotational + elastic (K delta^2 / 2 per contact).
+    """
+    err, sim = gas(0.04, 100_000)
+    collisions = sim.engine.rebuilds[None]
+    assert err < 1e-4
+    assert collisions > 10
+    err_half, _ = gas(0.02, 200_000)
+    assert err / err_half >= 3.0
+
+
+def test_settled_pile_floor_carries_its_weight():
+    """2,000 balls settle in a box; once kinetic energy < 1e-6 of the gravity energy
+    released, the floor's reaction equals the weight within 0.5 % (statics).
+
+    Side walls are frictionless so they carry no vertical load (no Janssen effect).
+    """
+    rng = np.random.default_rng(3)
+    n, L, H = 2000, 0.15, 0.3
+    d = rng.uniform(0.008, 0.012, n)
+    x = feed.place_in_box(d, [0, 0, 0], [L, L, H], rng)
+    box = walls.box([0] * 3, [L, L, H], friction=0.0)
+    box[4] = walls.Plane(name="zlo", point=(0, 0, 0), normal=(0, 0, 1), friction=0.37)
+    sim = Simulation(domain=([-0.01] * 3, [L + 0.01, L + 0.01, H + 0.01]), walls=box,
+                     max_radius=0.006, material=Material(youngs_modulus=1e7),
+                     contact=Contact(local_damping=0.3), capacity=n)
+    sim.add_balls(x, d / 2)
+    sim.prime()
+    g0 = sim.energy()["gravity"]
+    for _ in range(200):
+        sim.run(duration=0.02)
+        e = sim.energy()
+        if e["kinetic"] + e["rotational"] < 1e-6 * (g0 - e["gravity"]):
+            break
+    else:
+        pytest.fail("pile did not come to rest")
+    weight = np.sum(sim.balls()["mass"]) * 9.81
+    force, _, _ = sim.wall_load("zlo")
+    assert -force[2] == pytest.approx(weight, rel=5e-3)
+
+
+def small_scene(capacity=64, pair_capacity=None, mode="serial", n=40, seed=2):
+    rng = np.random.default_rng(seed)
+    d = rng.uniform(0.01, 0.02, n)
+    x = feed.place_in_box(d, [0, 0, 0], [0.1] * 3, rng)
+    sim = Simulation(domain=([-0.01] * 3, [0.11] * 3), walls=walls.box([0] * 3, [0.1] * 3),
+                     max_radius=0.01, material=Material(youngs_modulus=1e8), capacity=capacity,
+                     pair_capacity=pair_capacity, kernel_mode=mode)
+    sim.add_balls(x, d / 2, v=rng.normal(0, 0.5, (n, 3)))
+    return sim
+
+
+def test_numpy_round_trip_and_capacity_growth():
+    """Adding balls past the capacity grows the store and keeps every ball's state."""
+    sim = small_scene(capacity=16, n=10)
+    sim.run(steps=50)
+    before = sim.engine.p.to_numpy(sim.n)
+    sim.add_balls([[0.05, 0.05, 0.09]], 0.005)
+    assert sim.engine.capacity >= 11 and sim.n == 11
+    after = sim.engine.p.to_numpy(sim.n)
+    for name in ("x", "v", "w", "radius", "mass", "ident"):
+        np.testing.assert_array_equal(after[name][:10], before[name])
+    assert after["ident"][10] == 10
+    sim.run(steps=50)
+
+
+def test_pair_overflow_growth_is_exact():
+    """A tiny pair capacity grows mid-run and gives the bitwise same trajectory."""
+    ample = small_scene(pair_capacity=4096)
+    tight = small_scene(pair_capacity=2)
+    ample.run(steps=3000)
+    tight.run(steps=3000)
+    assert tight.engine.pair_capacity > 2
+    np.testing.assert_array_equal(tight.balls()["x"], ample.balls()["x"])
+    np.testing.assert_array_equal(tight.balls()["w"], ample.balls()["w"])
+
+
+def test_serial_and_parallel_agree():
+    """Both kernel modes integrate the same physics (to round-off)."""
+    a = small_scene(mode="serial")
+    b = small_scene(mode="parallel")
+    a.run(steps=500)
+    b.run(steps=500)
+    assert np.max(np.abs(a.balls()["x"] - b.balls()["x"])) < 1e-9
+    assert b.steps == a.steps == 500
+
+
+def test_same_seed_same_result():
+    a = small_scene()
+    b = small_scene()
+    a.run(steps=1000)
+    b.run(steps=1000)
+    np.testing.assert_array_equal(a.balls()["x"], b.balls()["x"])
+
+
+def test_dt_above_the_stability_limit_is_refused():
+    """A requested dt above min sqrt(m/k) fails before any step, giving the limit."""
+    sim = small_scene()
+    limit = sim.critical_dt()
+    bad = Simulation(domain=([-0.01] * 3, [0.11] * 3), max_radius=0.01, dt=2 * limit,
+                     material=Material(youngs_modulus=1e8))
+    bad.add_balls(sim.balls()["x"], sim.balls()["radius"])
+    with pytest.raises(ValueError, match=f"stability limit sqrt\\(m/k\\) = {limit:.4g} s"):
+        bad.run(steps=1)
+    assert bad.steps == 0
+
+
+def test_dt_follows_the_smallest_ball():
+    """dt = safety * sqrt(m/k) of the smallest ball; it falls when a smaller ball enters."""
+    sim = small_scene()
+    sim.run(steps=10)
+    b = sim.balls()
+    k = np.argmin(b["radius"])
+    assert sim.dt == pytest.approx(0.2 * math.sqrt(b["mass"][k] / b["kn"][k]), rel=1e-12)
+    old = sim.dt
+    sim.add_balls([[0.05, 0.05, 0.095]], 0.002)
+    sim.run(steps=10)
+    assert sim.dt == pytest.approx(old * 0.002 / b["radius"][k], rel=1e-9)
+
+
+def test_ball_leaving_the_domain_stops_with_a_diagnostic():
+    sim = Simulation(domain=([-0.01] * 3, [0.11] * 3), max_radius=0.01,
+                     material=Material(youngs_modulus=1e8))
+    sim.add_balls([[0.05, 0.05, 0.05]], 0.005, v=[[0, 0, -50.0]])
+    with pytest.raises(SimulationError, match=r"ball 0 .* left the simulation domain"):
+        sim.run(duration=0.01)

@@ -1,4 +1,4 @@
-"""Command line: ``taichi-crusher run CONFIG``, ``taichi-crusher calibrate TESTS.csv``.
+"""Command line: ``taichi-crusher run CONFIG``, ``geometry``, ``calibrate TESTS.csv``.
 
 Every input is checked before any work starts; an error prints ``error: ...``
 naming the problem and exits with status 2, leaving existing files alone.
@@ -17,16 +17,33 @@ def _run(args):
     except cfg.ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    from . import settle
+    from . import crusher, settle
     from .simulation import SimulationError
-    out = args.out or "out/settle"
+    scene = {"settle": settle, "crusher": crusher}[conf.scene]
+    out = args.out or f"out/{conf.scene}"
     try:
-        summary = settle.run(conf, out, progress=(lambda s: None) if args.quiet else print)
+        summary = scene.run(conf, out, progress=(lambda s: None) if args.quiet else print)
     except (SimulationError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    print(json.dumps(summary, indent=1))
-    print(f"wrote {out}/timeseries.csv, {out}/balls.csv, {out}/config_resolved.yaml")
+    print(json.dumps(summary, indent=1, default=float))
+    print(f"wrote the tables to {out}/")
+    return 0
+
+
+def _geometry(args):
+    from . import geometry
+    try:
+        params = geometry.CrusherParams.from_mm_deg(
+            F=args.F, css=args.css, throw=args.throw, bite_angle=args.bite_angle,
+            cone_angle=args.cone_angle, eccentric_angle=args.eccentric_angle,
+            parallel_length=args.parallel_length, mantle_bottom_diameter=args.mantle_bottom_diameter,
+            eccentric_offset=args.eccentric_offset)
+        geo = geometry.build_geometry(params)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(geometry.format_table2(geometry.table2(geo)))
     return 0
 
 
@@ -46,6 +63,15 @@ def parser():
     r.add_argument("--out", help="output folder (default out/<scene>)")
     r.add_argument("--quiet", action="store_true", help="no progress lines")
     r.set_defaults(func=_run)
+    g = sub.add_parser("geometry", help="derived crusher geometry (paper Table 2), measured CSS/OSS",
+                       description="Table 2 quantities and the measured CSS and OSS for Table 1 "
+                                   "parameters (mm, degrees).")
+    for name, default in (("F", 55.0), ("css", 15.0), ("throw", 4.5), ("bite-angle", 20.0),
+                          ("cone-angle", 45.0), ("eccentric-angle", 2.0),
+                          ("parallel-length", 50.0), ("mantle-bottom-diameter", 300.0)):
+        g.add_argument(f"--{name}", type=float, default=default, help=f"default {default}")
+    g.add_argument("--eccentric-offset", choices=("s", "s/2"), default="s")
+    g.set_defaults(func=_geometry)
     c = sub.add_parser("calibrate", help="fit Weibull strengths to compression tests",
                        description="Weibull calibration from diametrical compression tests.")
     from . import calibrate

@@ -237,13 +237,94 @@ class SettleConfig:
                               f"feed.d_max_mm = {self.feed.d_max_mm} in every axis")
 
 
-SCENES = {"settle": SettleConfig}
+@dataclass(frozen=True)
+class GeometryConfig:
+    """Table 1 of the paper (mm, degrees)."""
+    feed_opening_mm: float = spec(55.0, "mm", lo=0, lo_open=True, doc="F, width of the feed entrance")
+    css_mm: float = spec(15.0, "mm", lo=0, lo_open=True, doc="closed side setting (< F)")
+    throw_mm: float = spec(4.5, "mm", lo=0, doc="throw s")
+    bite_angle_deg: float = spec(20.0, "deg", lo=0, hi=90, lo_open=True, hi_open=True,
+                                 doc="bite angle beta between concave and mantle")
+    cone_angle_deg: float = spec(45.0, "deg", lo=0, hi=90, lo_open=True, hi_open=True,
+                                 doc="cone angle alpha at the mantle base")
+    eccentric_angle_deg: float = spec(2.0, "deg", lo=0, hi=90, hi_open=True,
+                                      doc="eccentric angle gamma of the mantle axis")
+    parallel_length_mm: float = spec(50.0, "mm", lo=0, lo_open=True, doc="parallel zone length")
+    mantle_bottom_diameter_mm: float = spec(300.0, "mm", lo=0, lo_open=True, doc="Dc")
+    eccentric_offset: str = spec("s", choices=("s", "s/2"),
+                                 doc="offset of the mantle bottom centre: s (Table 2) or s/2 (text)")
+
+    def validate(self, where):
+        if not self.css_mm < self.feed_opening_mm:
+            raise ConfigError(f"{_join(where, 'css_mm')} = {self.css_mm} mm is out of range: "
+                              f"allowed (0, feed_opening_mm = {self.feed_opening_mm}) mm")
+
+
+@dataclass(frozen=True)
+class MotionConfig:
+    speed_rpm: float = spec(300.0, "rpm", lo=0, doc="eccentric speed")
+    spin: str = spec("paper", choices=("paper", "none", "given"),
+                     doc="mantle spin: Eq. 1 rolling head, none, or spin_rpm")
+    spin_rpm: float = spec(0.0, "rpm", doc="spin relative to the gyrating frame when spin = given")
+
+
+@dataclass(frozen=True)
+class CrusherSettleConfig:
+    max_time_s: float = spec(0.6, "s", lo=0, lo_open=True, doc="longest settling on wall 2")
+    kinetic_ratio: float = spec(1e-3, "", lo=0,
+                                doc="settled once kinetic energy < this x gravity energy released")
+
+
+@dataclass(frozen=True)
+class CrusherStopConfig:
+    time_s: float = spec(10.0, "s", lo=0, lo_open=True,
+                         doc="simulated time limit after the mantle starts")
+    stall_s: float = spec(1.0, "s", lo=0, lo_open=True,
+                          doc="no exit for this long: the chamber is choked, the run stops")
+
+
+SQRT2_SIEVES_MM = (1.0, 1.4, 2.0, 2.8, 4.0, 5.6, 8.0, 11.2, 16.0, 22.4, 31.5)
+
+
+@dataclass(frozen=True)
+class CrusherOutputConfig:
+    every_s: float = spec(0.01, "s", lo=0, lo_open=True, doc="time between time-series rows")
+    sieves_mm: typing.Tuple[float, ...] = spec(SQRT2_SIEVES_MM, "mm", lo=0, lo_open=True,
+                                               doc="sieve series for the PSD (increasing)")
+    snapshots: bool = spec(False, doc="write VTK particle snapshots every every_s")
+
+    def validate(self, where):
+        if list(self.sieves_mm) != sorted(set(self.sieves_mm)) or not self.sieves_mm:
+            raise ConfigError(f"{_join(where, 'sieves_mm')} must be a non-empty increasing list")
+
+
+@dataclass(frozen=True)
+class CrusherFeedConfig(BallFeedConfig):
+    n: int = spec(200, "", lo=1, hi=1_000_000, doc="number of feed balls (paper: 200)")
+
+
+@dataclass(frozen=True)
+class CrusherConfig:
+    """A cone crusher run (physics.md §5-6)."""
+    scene: str = spec("crusher", choices=("crusher",), doc="scene kind")
+    geometry: GeometryConfig = field(default_factory=GeometryConfig)
+    motion: MotionConfig = field(default_factory=MotionConfig)
+    feed: CrusherFeedConfig = field(default_factory=CrusherFeedConfig)
+    material: MaterialConfig = field(default_factory=MaterialConfig)
+    contact: ContactConfig = field(default_factory=ContactConfig)
+    numerics: NumericsConfig = field(default_factory=NumericsConfig)
+    settle: CrusherSettleConfig = field(default_factory=CrusherSettleConfig)
+    stop: CrusherStopConfig = field(default_factory=CrusherStopConfig)
+    output: CrusherOutputConfig = field(default_factory=CrusherOutputConfig)
+
+
+SCENES = {"settle": SettleConfig, "crusher": CrusherConfig}
 
 
 def load_run_config(path):
-    """Load a run config; the ``scene`` key picks the schema (default settle)."""
+    """Load a run config; the ``scene`` key picks the schema (default crusher)."""
     data = load_yaml(path)
-    scene = data.get("scene", "settle")
+    scene = data.get("scene", "crusher")
     if scene not in SCENES:
         raise ConfigError(f"{path}: scene = {scene!r}: allowed {', '.join(SCENES)}")
     try:

@@ -39,12 +39,13 @@ from .contact import dashpot, linear_law, series
 from .state import ParticleStore
 from .walls import WallSet
 
-OK, PAIR_OVERFLOW, OUT_OF_DOMAIN, NON_FINITE = 0, 1, 2, 3
+OK, PAIR_OVERFLOW, OUT_OF_DOMAIN, NON_FINITE, ESCAPED = 0, 1, 2, 3, 4
 STEP, PRIME, COMPLETE = 0, 1, 2   # cycle modes
 MAX_CELLS_PER_BALL, MIN_CELL_CAP = 64, 1 << 18   # grid size cap (cells per ball slot, floor)
 STATUS_TEXT = {OK: "ok", PAIR_OVERFLOW: "neighbour pair capacity exceeded",
                OUT_OF_DOMAIN: "ball left the simulation domain",
-               NON_FINITE: "non-finite position or velocity"}
+               NON_FINITE: "non-finite position or velocity",
+               ESCAPED: "ball fell below the exit plane outside the discharge opening (lost)"}
 
 
 @ti.data_oriented
@@ -92,6 +93,9 @@ class Engine:
         self.beta_s = ti.field(float, ())       # shear critical damping ratio
         self.mu = ti.field(float, ())           # ball-ball friction
         self.alpha = ti.field(float, ())        # local damping coefficient
+        self.exit_z = ti.field(float, ())       # balls whose centre falls below leave (m)
+        self.exit_r2 = ti.field(float, ())      # ... if within this squared radius of the z axis
+        self.exited = ti.field(ti.i32, ())      # balls that left through the exit
         # bookkeeping
         self.status = ti.field(ti.i32, ())
         self.bad_ball = ti.field(ti.i32, ())
@@ -112,6 +116,7 @@ class Engine:
 
         self.gravity[None] = [0.0, 0.0, -9.81]
         self.need_rebuild[None] = 1
+        self.exit_z[None] = -np.inf
 
     # ------------------------------------------------------------------ grid
     @ti.func
@@ -235,6 +240,14 @@ class Engine:
                         code = NON_FINITE
                     self.status[None] = code
                     self.bad_ball[None] = i
+                elif x[2] < self.exit_z[None]:
+                    if x[0] * x[0] + x[1] * x[1] < self.exit_r2[None]:
+                        self.p.active[i] = 0
+                        self.p.exit_time[i] = self.time[None] + dt
+                        self.exited[None] += 1
+                    else:
+                        self.status[None] = ESCAPED
+                        self.bad_ball[None] = i
                 ti.atomic_max(self.max_disp2[None], (x - self.p.x_build[i]).norm_sqr())
         # top-level statements: one serial task (a parallel loop of 1 costs tens of us)
         if self.status[None] == OK:
@@ -274,9 +287,8 @@ class Engine:
                     self.wall_fs[i, k] = fs
                     f += fc
                     tq += (xc - xi).cross(fc)
-                    origin, frame = self.walls.pose(k, time)
                     self.walls.force[k] -= fc
-                    self.walls.torque[k] -= (xc - origin).cross(fc)
+                    self.walls.torque[k] -= (xc - self.walls.reference(k, time)).cross(fc)
                     self.walls.power[k] += fc.dot(vwall)
             if not touching:
                 self.wall_fs[i, k] = ti.Vector([0.0, 0.0, 0.0])
@@ -418,13 +430,13 @@ class Engine:
         self.advance_serial(1, COMPLETE)
 
     @ti.kernel
-    def energies(self) -> ti.types.vector(5, float):
+    def energies(self) -> ti.types.vector(5, ti.f64):
         """(translational KE, rotational KE, gravity PE, pair strain, wall strain) in J.
 
         Strain energy of a linear contact: K_n delta^2 / 2 + |F_s|^2 / (2 K_s).
         Gravity PE is -m g . x (zero at the origin).
         """
-        ek = 0.0
+        ek = ti.f64(0.0)
         er = 0.0
         eg = 0.0
         ep = 0.0
@@ -455,6 +467,16 @@ class Engine:
                             ks = series(self.p.ks[i], self.walls.ks[k])
                             ew += 0.5 * kn * (ri - dist) ** 2 + 0.5 * self.wall_fs[i, k].norm_sqr() / ks
         return ti.Vector([ek, er, eg, ep, ew])
+
+    @ti.kernel
+    def wall_kinematics(self, k: ti.i32, time: float, point: ti.types.vector(3, ti.f64)) \
+            -> ti.types.vector(15, ti.f64):
+        """(origin, frame row-major, velocity of the material point at ``point``) of wall k."""
+        origin, frame = self.walls.pose(k, time)
+        v = self.walls.point_velocity(k, point, time)
+        return ti.Vector([origin[0], origin[1], origin[2],
+                          frame[0, 0], frame[0, 1], frame[0, 2], frame[1, 0], frame[1, 1],
+                          frame[1, 2], frame[2, 0], frame[2, 1], frame[2, 2], v[0], v[1], v[2]])
 
     @ti.kernel
     def contact_count(self) -> ti.i32:
@@ -492,8 +514,10 @@ class Engine:
         self.wall_specs = list(walls)
         self.p.from_numpy({"x": np.zeros((0, 3))})
         self._clear_lists()
-        for name in ("n_alloc", "status", "bad_ball", "steps_done", "rebuilds", "parity"):
+        for name in ("n_alloc", "status", "bad_ball", "steps_done", "rebuilds", "parity", "exited"):
             getattr(self, name)[None] = 0
+        self.exit_z[None] = -np.inf
+        self.exit_r2[None] = 0.0
         for name in ("time", "dt", "max_disp2", "beta_n", "beta_s", "mu", "alpha"):
             getattr(self, name)[None] = 0.0
         self.need_rebuild[None] = 1
@@ -512,7 +536,8 @@ class Engine:
     def scalars(self):
         return {name: getattr(self, name)[None] for name in
                 ("n_alloc", "time", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
-                 "need_rebuild", "rebuilds", "parity")} | {"gravity": self.gravity[None].to_numpy()}
+                 "need_rebuild", "rebuilds", "parity", "exit_z", "exit_r2", "exited")} | \
+            {"gravity": self.gravity[None].to_numpy()}
 
     def copy_from(self, other):
         """Copy balls, scalars, wall state and contact history from ``other``."""
@@ -520,10 +545,10 @@ class Engine:
         self.p.from_numpy(other.p.to_numpy(n))
         s = other.scalars()
         for name in ("n_alloc", "time", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
-                     "rebuilds"):
+                     "rebuilds", "exit_z", "exit_r2", "exited"):
             getattr(self, name)[None] = s[name]
         self.gravity[None] = s["gravity"].tolist()
-        for name in ("active", "force", "torque", "power"):
+        for name in ("active", "force", "torque", "power", "gyration"):
             getattr(self.walls, name).copy_from(getattr(other.walls, name))
         real = to_numpy_type(self.wall_fs.dtype)
         wfs = np.zeros((self.capacity, max(self.n_walls, 1), 3), real)

@@ -10,13 +10,10 @@ import numpy as np
 import taichi as ti
 from taichi.lang.util import to_numpy_type
 
-vec3 = ti.types.vector(3, float)
-
 #: Per-ball arrays by kind (each a field of the same name).
 VECTORS = ("x", "v", "w", "f", "t", "x_build")
-SCALARS = ("radius", "mass", "inertia", "kn", "ks", "strength")
+SCALARS = ("radius", "mass", "inertia", "kn", "ks", "strength", "exit_time")
 INTEGERS = ("generation", "active", "ident")
-
 
 @ti.data_oriented
 class ParticleStore:
@@ -37,6 +34,7 @@ class ParticleStore:
         self.kn = ti.field(float, c)                   # ball normal stiffness (4 R E)
         self.ks = ti.field(float, c)                   # ball shear stiffness
         self.strength = ti.field(float, c)             # drawn Weibull strength (Pa), 0: unbreakable
+        self.exit_time = ti.field(float, c)            # time it left through the exit (s), 0: not
         self.generation = ti.field(ti.i32, c)          # 0 feed, +1 per split
         self.active = ti.field(ti.i32, c)
         self.ident = ti.field(ti.i32, c)               # stable id for logs and output

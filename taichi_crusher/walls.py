@@ -15,8 +15,16 @@ Revolution walls are two-sided. A plane is one-sided: a half space whose
 back.
 
 Wall motion is evaluated in the kernels from the simulated time, so no Python
-call is needed per step: ``static`` or ``translate`` (constant velocity). The
-crusher's gyrating mantle plugs in here as a further motion.
+call is needed per step: ``static``, ``translate`` (constant velocity) or
+``gyrate`` (the cone crusher's mantle, physics.md §5): the axis a(t) passes
+through a fixed pivot P, is inclined by gamma and precesses about the vertical,
+
+    tau = max(t - t_start, 0),  phi = w_ecc tau + phase,  psi = w_spin tau,
+    frame Q(t) = Rz(phi) Ry(gamma) Rz(psi),  a(t) = Q(t) e_z,  origin C(t) = P - h a(t),
+    velocity of the material point at x:  (w_ecc e_z + w_spin a(t)) x (x - P),
+
+which is the exact time derivative of x(t) = P + Q(t) (b - h e_z) for body
+coordinates b (see geometry.CrusherGeometry.mantle_material_point).
 """
 from dataclasses import dataclass, field
 from typing import Sequence, Tuple
@@ -25,7 +33,7 @@ import numpy as np
 import taichi as ti
 
 PLANE, REVOLUTION = 0, 1
-STATIC, TRANSLATE = 0, 1
+STATIC, TRANSLATE, GYRATE = 0, 1, 2
 WALL_STIFFNESS = 1e13   # N/m, Table 4 of the paper
 WALL_FRICTION = 0.37    # Table 4
 
@@ -73,11 +81,28 @@ class Plane(Wall):
 
 
 @dataclass
+class Gyration:
+    """Gyrating motion about a pivot: P (m), h (m), gamma, phase (rad), w_ecc, w_spin
+    (rad/s), t_start (s; the wall rests at its phase-0 pose before)."""
+    pivot: Tuple[float, float, float]
+    h: float
+    gamma: float
+    w_ecc: float = 0.0
+    w_spin: float = 0.0
+    phase: float = 0.0
+    t_start: float = 0.0
+
+
+@dataclass
 class Revolution(Wall):
-    """Profile [(rho, zeta), ...] (m) swept about ``axis`` through ``origin``."""
+    """Profile [(rho, zeta), ...] (m) swept about ``axis`` through ``origin``.
+
+    With ``gyration`` the origin and axis follow that motion instead.
+    """
     profile: Sequence[Tuple[float, float]] = field(default_factory=list)
     origin: Tuple[float, float, float] = (0.0, 0.0, 0.0)
     axis: Tuple[float, float, float] = (0.0, 0.0, 1.0)
+    gyration: Gyration = None
 
 
 def disc(center, normal, radius, **kw):
@@ -122,13 +147,15 @@ class WallSet:
         self.origin0 = ti.Vector.field(3, float, nw)
         self.frame0 = ti.Matrix.field(3, 3, float, nw)
         self.velocity = ti.Vector.field(3, float, nw)
+        self.pivot = ti.Vector.field(3, float, nw)
+        self.gyration = ti.Vector.field(6, float, nw)   # h, gamma, w_ecc, w_spin, phase, t_start
         self.seg_lo = ti.field(ti.i32, nw)
         self.seg_hi = ti.field(ti.i32, nw)
         self.bounds = ti.Vector.field(4, float, nw)     # zeta min, zeta max, rho min, rho max
         self.seg_a = ti.Vector.field(2, float, ns)
         self.seg_b = ti.Vector.field(2, float, ns)
         self.force = ti.Vector.field(3, float, nw)      # force of the balls on the wall (N)
-        self.torque = ti.Vector.field(3, float, nw)     # their torque about the wall origin (N m)
+        self.torque = ti.Vector.field(3, float, nw)     # their torque about reference() (N m)
         self.power = ti.field(float, nw)                # power the wall delivers to the balls (W)
         self.load(walls)
 
@@ -166,8 +193,18 @@ class WallSet:
             else:
                 raise TypeError(f"unknown wall type {type(w).__name__}")
             vel = np.asarray(w.velocity, float)
+            motion = TRANSLATE if np.any(vel != 0) else STATIC
+            gyr = getattr(w, "gyration", None)
+            pivot, gparams = np.zeros(3), np.zeros(6)
+            if gyr is not None:
+                if motion == TRANSLATE:
+                    raise ValueError(f"wall {w.name}: give velocity or gyration, not both")
+                motion = GYRATE
+                pivot = np.asarray(gyr.pivot, float)
+                gparams = np.array([gyr.h, gyr.gamma, gyr.w_ecc, gyr.w_spin, gyr.phase,
+                                    gyr.t_start], float)
             rows.append(dict(kind=kind, origin=origin, frame=frame, lo=lo, hi=hi, bounds=bounds,
-                             vel=vel, motion=TRANSLATE if np.any(vel != 0) else STATIC,
+                             vel=vel, motion=motion, pivot=pivot, gyration=gparams,
                              kn=w.kn, ks=w.kn if w.ks is None else w.ks, mu=w.friction))
         return rows, segments
 
@@ -187,6 +224,8 @@ class WallSet:
             self.origin0[k] = r["origin"].tolist()
             self.frame0[k] = r["frame"].tolist()
             self.velocity[k] = r["vel"].tolist()
+            self.pivot[k] = r["pivot"].tolist()
+            self.gyration[k] = r["gyration"].tolist()
             self.seg_lo[k] = r["lo"]
             self.seg_hi[k] = r["hi"]
             self.bounds[k] = list(r["bounds"])
@@ -203,18 +242,63 @@ class WallSet:
                 return k
         raise KeyError(f"no wall named {name!r}; walls: {[w.name for w in self.specs]}")
 
+    def set_gyration(self, k, w_ecc=None, w_spin=None, t_start=None):
+        """Change a gyrating wall's speeds (rad/s) or start time (s) between runs."""
+        g = self.gyration[k].to_numpy()
+        for idx, value in ((2, w_ecc), (3, w_spin), (5, t_start)):
+            if value is not None:
+                g[idx] = value
+        self.gyration[k] = g.tolist()
+
+    @ti.func
+    def _gyration_angles(self, k, time):
+        g = self.gyration[k]
+        tau = ti.max(time - g[5], 0.0)
+        return g[2] * tau + g[4], g[3] * tau, g[1]
+
     @ti.func
     def pose(self, k, time):
         """(origin, frame) of wall k at ``time``: frame columns map wall to world axes."""
         origin = self.origin0[k]
+        frame = self.frame0[k]
         if self.motion[k] == TRANSLATE:
             origin += self.velocity[k] * time
-        return origin, self.frame0[k]
+        elif self.motion[k] == GYRATE:
+            phi, psi, gamma = self._gyration_angles(k, time)
+            cf, sf = ti.cos(phi), ti.sin(phi)
+            cg, sg = ti.cos(gamma), ti.sin(gamma)
+            cp, sp = ti.cos(psi), ti.sin(psi)
+            rz_phi = ti.Matrix([[cf, -sf, 0.0], [sf, cf, 0.0], [0.0, 0.0, 1.0]])
+            ry = ti.Matrix([[cg, 0.0, sg], [0.0, 1.0, 0.0], [-sg, 0.0, cg]])
+            rz_psi = ti.Matrix([[cp, -sp, 0.0], [sp, cp, 0.0], [0.0, 0.0, 1.0]])
+            frame = rz_phi @ ry @ rz_psi
+            axis = ti.Vector([frame[0, 2], frame[1, 2], frame[2, 2]])
+            origin = self.pivot[k] - self.gyration[k][0] * axis
+        return origin, frame
+
+    @ti.func
+    def reference(self, k, time):
+        """Point about which the wall's torque is reported: the pivot of a gyrating
+        wall, else its origin."""
+        origin, frame = self.pose(k, time)
+        if self.motion[k] == GYRATE:
+            origin = self.pivot[k]
+        return origin
 
     @ti.func
     def point_velocity(self, k, point, time):
         """Velocity of the wall's material point at ``point`` (rigid motion)."""
-        return self.velocity[k]
+        v = ti.Vector([0.0, 0.0, 0.0])
+        if self.motion[k] == TRANSLATE:
+            v = self.velocity[k]
+        elif self.motion[k] == GYRATE:
+            g = self.gyration[k]
+            if time > g[5]:
+                origin, frame = self.pose(k, time)
+                axis = ti.Vector([frame[0, 2], frame[1, 2], frame[2, 2]])
+                omega = ti.Vector([0.0, 0.0, g[2]]) + g[3] * axis
+                v = omega.cross(point - self.pivot[k])
+        return v
 
     @ti.func
     def closest(self, k, c, r, time):

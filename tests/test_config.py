@@ -25,9 +25,24 @@ BAD = [
     ({"stop": 3}, "stop: expected a mapping"),
     ({"scene": "crusherx"}, "scene = 'crusherx'"),
 ]
+SETTLE = [({"scene": "settle", **data}, message) for data, message in BAD]
+CRUSHER = [
+    ({"geometry": {"css_mm": 0}}, "geometry.css_mm = 0.0 mm is out of range"),
+    ({"geometry": {"css_mm": -3}}, "geometry.css_mm = -3.0 mm is out of range"),
+    ({"geometry": {"css_mm": 60}}, "geometry.css_mm = 60.0 mm is out of range: allowed (0, "
+                                   "feed_opening_mm = 55.0)"),
+    ({"geometry": {"bite_angle_deg": 90}}, "geometry.bite_angle_deg = 90.0 deg is out of range"),
+    ({"geometry": {"bite_angle_deg": 0}}, "geometry.bite_angle_deg = 0.0 deg is out of range"),
+    ({"geometry": {"eccentric_offset": "2s"}}, "geometry.eccentric_offset = '2s'"),
+    ({"motion": {"speed_rpm": -300}}, "motion.speed_rpm = -300.0 rpm is out of range"),
+    ({"motion": {"spin": "backwards"}}, "motion.spin = 'backwards'"),
+    ({"stop": {"stall_s": 0}}, "stop.stall_s = 0.0 s is out of range"),
+    ({"output": {"sieves_mm": [4, 2]}}, "output.sieves_mm must be a non-empty increasing list"),
+    ({"geometry": {"css": 15}}, "geometry.css: unknown key"),
+]
 
 
-@pytest.mark.parametrize("data, message", BAD)
+@pytest.mark.parametrize("data, message", SETTLE + CRUSHER)
 def test_bad_config_names_the_key(tmp_path, data, message, capsys):
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(data))
@@ -50,10 +65,16 @@ def test_missing_and_malformed_files(tmp_path):
 
 
 def test_defaults_round_trip(tmp_path):
-    conf = cfg.load_run_config(_write(tmp_path, {"feed": {"n": 10}}))
+    conf = cfg.load_run_config(_write(tmp_path, {"scene": "settle", "feed": {"n": 10}}))
     assert conf.feed.n == 10 and conf.material.youngs_modulus_gpa == 70.0
     again = cfg.build(cfg.SettleConfig, cfg.to_dict(conf))
     assert again == conf
+
+
+def test_crusher_defaults_are_the_paper_case(tmp_path):
+    conf = cfg.load_run_config(_write(tmp_path, {"scene": "crusher"}))
+    assert conf.geometry.css_mm == 15.0 and conf.motion.speed_rpm == 300.0
+    assert conf.feed.n == 200 and (conf.feed.d_min_mm, conf.feed.d_max_mm) == (14.0, 28.0)
 
 
 def _write(tmp_path, data):

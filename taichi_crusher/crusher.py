@@ -1,0 +1,220 @@
+"""The cone crusher scene: geometry, gyrating mantle, feed, exit and stop rule.
+
+Procedure (paper, "Simulation procedure"; physics.md §6):
+
+1. ``feed.n`` non-overlapping balls, diameters uniform in [d_min, d_max], are
+   placed at random (seeded) in the feed bin above wall 2;
+2. they settle under gravity on wall 2, the mantle at rest, until their kinetic
+   energy is below ``settle.kinetic_ratio`` of the gravity energy released (or
+   ``settle.max_time_s`` passes);
+3. wall 2 is deleted and the mantle starts gyrating at the eccentric speed;
+4. a ball whose centre drops below the chamber bottom (``geometry.exit_z``)
+   within the discharge opening leaves and is recorded as product; one falling
+   anywhere else is lost and stops the run with an error;
+5. the run stops when all feed has left, at ``stop.time_s`` after the mantle
+   started, or when no ball has left for ``stop.stall_s`` (a choked chamber,
+   reported as such).
+
+Outputs (CSV, written atomically): ``product.csv`` (every product ball),
+``psd.csv`` (cumulative % passing of product and feed on the sieve series),
+``timeseries.csv`` (mass exited, balls in the chamber, kinetic energy, mantle
+torque about the pivot and power, against time), ``retained.csv`` (balls
+still in the machine), ``summary.csv`` (one row: stop reason, mass balance,
+P10/P50/P80, throughput, power, steps, dt, wall time) and
+``config_resolved.yaml``.
+"""
+import math
+import time as wallclock
+
+import numpy as np
+import pandas as pd
+
+from . import config as cfg
+from . import feed, geometry, io, runtime, walls
+from .simulation import Contact, Material, Simulation
+
+RPM = 2.0 * math.pi / 60.0
+
+
+def build(conf: cfg.CrusherConfig):
+    """(Simulation, CrusherGeometry, feed arrays) for a crusher config; nothing runs."""
+    n = conf.numerics
+    runtime.init(n.arch, n.precision, n.threads)
+    g = conf.geometry
+    params = geometry.CrusherParams.from_mm_deg(
+        F=g.feed_opening_mm, css=g.css_mm, throw=g.throw_mm, bite_angle=g.bite_angle_deg,
+        cone_angle=g.cone_angle_deg, eccentric_angle=g.eccentric_angle_deg,
+        parallel_length=g.parallel_length_mm, mantle_bottom_diameter=g.mantle_bottom_diameter_mm,
+        eccentric_offset=g.eccentric_offset)
+    geo = geometry.build_geometry(params)
+    w_ecc = conf.motion.speed_rpm * RPM
+    w_spin = geometry.spin_rate(conf.motion.spin, params, w_ecc, conf.motion.spin_rpm * RPM)
+    motion = geo.mantle_motion(w_ecc, w_spin)
+    c = conf.contact
+    wall_list = []
+    for wp in geometry.revolution_walls(geo):
+        kw = wp.revolution_kwargs()
+        if wp.moving:
+            kw["gyration"] = walls.Gyration(pivot=motion["pivot"], h=motion["h"],
+                                            gamma=motion["gamma"], w_ecc=w_ecc, w_spin=w_spin,
+                                            phase=motion["phase"], t_start=math.inf)
+        wall_list.append(walls.Revolution(kn=c.wall_stiffness, friction=c.wall_friction, **kw))
+
+    rng = np.random.default_rng(conf.feed.seed)
+    d = feed.uniform_diameters(conf.feed.n, conf.feed.d_min_mm * 1e-3, conf.feed.d_max_mm * 1e-3,
+                               rng)
+    z0 = geo.z_top + 0.002
+    x = feed.place_in_cylinder(d, (0.0, 0.0), geo.bin_radius, z0, geo.z_top + geo.bin_height,
+                               rng, gap=0.05 * d.min())
+    # Discharge opening: below the concave's bottom rim balls still travel outwards
+    # down the 45-degree mantle, so the opening widens by the drop to the exit plane.
+    r_bot, z_bot = (float(v) for v in geo.concave_profile[0])
+    r_open = r_bot + (z_bot - geo.exit_z) + 2 * d.max()
+    reach = max(r_open, float(np.max(np.abs(geo.box_lo[:2]))), float(np.max(geo.box_hi[:2])))
+    reach += d.max()
+    lo = (-reach, -reach, min(float(geo.box_lo[2]), geo.exit_z - 2 * d.max()))
+    hi = (reach, reach, float(geo.box_hi[2]))
+    sim = Simulation(
+        domain=(lo, hi), walls=wall_list, max_radius=d.max() / 2,
+        material=Material(conf.material.density, conf.material.youngs_modulus_gpa * 1e9,
+                          conf.material.stiffness_ratio),
+        contact=Contact(damping_ratio=c.damping_ratio, friction=c.friction,
+                        local_damping=c.local_damping),
+        dt=n.dt, dt_safety=n.dt_safety, skin_ratio=n.skin_ratio, kernel_mode=n.kernel_mode,
+        capacity=conf.feed.n)
+    sim.add_balls(x, d / 2)
+    sim.engine.exit_z[None] = geo.exit_z
+    sim.engine.exit_r2[None] = r_open ** 2
+    return sim, geo, d
+
+
+def passing(diameters, masses, sieves):
+    """Cumulative mass % passing each sieve (a ball passes if d < sieve size)."""
+    total = np.sum(masses)
+    if total == 0:
+        return np.full(len(sieves), np.nan)
+    return np.array([100.0 * np.sum(masses[diameters < s]) / total for s in sieves])
+
+
+def percentile_size(sieves, pct, target):
+    """Size at which the cumulative % passing reaches ``target`` (log-linear between sieves)."""
+    pct = np.asarray(pct, float)
+    if np.isnan(pct).any() or target > pct[-1] or target < pct[0]:
+        return np.nan
+    logs = np.log(np.asarray(sieves, float))
+    k = int(np.searchsorted(pct, target))
+    if k == 0 or pct[k] == pct[k - 1]:
+        return float(sieves[k])
+    u = (target - pct[k - 1]) / (pct[k] - pct[k - 1])
+    return float(np.exp(logs[k - 1] + u * (logs[k] - logs[k - 1])))
+
+
+def run(conf: cfg.CrusherConfig, out_dir, progress=print):
+    """Run the procedure above; writes the output files and returns the summary row."""
+    started = wallclock.time()
+    sim, geo, d = build(conf)
+    feed_mass = float(np.sum(sim.balls()["mass"]))
+    sim.prime()
+    mantle = sim.wall_index("mantle")
+
+    # settle on wall 2
+    g0 = sim.energy()["gravity"]
+    while sim.time < conf.settle.max_time_s:
+        sim.run(duration=min(0.02, conf.settle.max_time_s - sim.time))
+        e = sim.energy()
+        released = g0 - e["gravity"]
+        if released > 0 and e["kinetic"] + e["rotational"] < conf.settle.kinetic_ratio * released:
+            break
+    settled_at = sim.time
+    progress(f"settled on wall 2 at t = {settled_at:.3f} s; deleting wall 2, starting the mantle")
+    sim.delete_wall("wall2")
+    sim.engine.walls.set_gyration(mantle, t_start=settled_at)
+
+    recorded = set()
+    product = []
+    rows = []
+    last_exit = settled_at
+    stop = "time limit"
+
+    def collect():
+        nonlocal last_exit
+        b = sim.engine.p.to_numpy(sim.n)
+        new = np.flatnonzero((b["active"] == 0) & (b["exit_time"] > 0))
+        for i in new:
+            if b["ident"][i] not in recorded:
+                recorded.add(b["ident"][i])
+                product.append(dict(id=int(b["ident"][i]), exit_time_s=float(b["exit_time"][i]),
+                                    diameter_mm=2e3 * float(b["radius"][i]),
+                                    mass_kg=float(b["mass"][i]),
+                                    generation=int(b["generation"][i])))
+                last_exit = max(last_exit, float(b["exit_time"][i]))
+        return b
+
+    def record():
+        b = collect()
+        act = b["active"] == 1
+        e = sim.energy()
+        force, torque, power = sim.wall_load("mantle")
+        rows.append(dict(time_s=sim.time, steps=sim.steps,
+                         mass_exited_kg=sum(p["mass_kg"] for p in product),
+                         balls_exited=len(product), balls_in_chamber=int(np.sum(act)),
+                         kinetic_j=e["kinetic"] + e["rotational"],
+                         mantle_force_z_n=force[2], mantle_torque_z_nm=torque[2],
+                         mantle_power_w=power))
+        return int(np.sum(act))
+
+    record()
+    t_end = settled_at + conf.stop.time_s
+    while True:
+        sim.run(duration=min(conf.output.every_s, t_end - sim.time))
+        left = record()
+        progress(f"t = {sim.time:.3f} s  exited {len(product)}/{conf.feed.n}  in chamber {left}")
+        if left == 0:
+            stop = "all feed exited"
+            break
+        if sim.time - last_exit >= conf.stop.stall_s:
+            stop = "choked chamber"
+            break
+        if sim.time >= t_end - 1e-12:
+            break
+
+    b = sim.balls()
+    retained = pd.DataFrame(dict(id=b["ident"], diameter_mm=2e3 * b["radius"], mass_kg=b["mass"],
+                                 generation=b["generation"], x_m=b["x"][:, 0], y_m=b["x"][:, 1],
+                                 z_m=b["x"][:, 2]))
+    prod = pd.DataFrame(product, columns=["id", "exit_time_s", "diameter_mm", "mass_kg",
+                                          "generation"]).sort_values(["exit_time_s", "id"])
+    sieves = np.asarray(conf.output.sieves_mm)
+    psd_product = passing(prod["diameter_mm"].to_numpy(), prod["mass_kg"].to_numpy(), sieves)
+    feed_mass_each = conf.material.density * math.pi / 6 * d ** 3
+    psd_feed = passing(d * 1e3, feed_mass_each, sieves)
+    psd = pd.DataFrame(dict(sieve_mm=sieves, product_passing_pct=psd_product,
+                            feed_passing_pct=psd_feed))
+    product_mass = float(prod["mass_kg"].sum())
+    retained_mass = float(retained["mass_kg"].sum())
+    running = max(sim.time - settled_at, 1e-300)
+    p80 = percentile_size(sieves, psd_product, 80.0)
+    f80 = percentile_size(sieves, psd_feed, 80.0)
+    ts = pd.DataFrame(rows)
+    after = ts[ts["time_s"] > settled_at]
+    summary = dict(
+        stop_reason=stop, feed_mass_kg=feed_mass, product_mass_kg=product_mass,
+        retained_mass_kg=retained_mass,
+        mass_balance_error=(feed_mass - product_mass - retained_mass) / feed_mass,
+        feed_balls=conf.feed.n, product_balls=len(prod), retained_balls=len(retained),
+        P10_mm=percentile_size(sieves, psd_product, 10.0),
+        P50_mm=percentile_size(sieves, psd_product, 50.0), P80_mm=p80, F80_mm=f80,
+        reduction_ratio=f80 / p80 if p80 and not math.isnan(p80) else np.nan,
+        throughput_kg_s=product_mass / running, throughput_t_h=product_mass / running * 3.6,
+        mantle_power_w=float(after["mantle_power_w"].mean()) if len(after) else np.nan,
+        settled_at_s=settled_at, simulated_time_s=sim.time, mantle_time_s=running,
+        steps=sim.steps, dt_s=sim.dt, wall_time_s=wallclock.time() - started,
+        css_measured_mm=geo.css_measured * 1e3, oss_measured_mm=geo.oss_measured * 1e3)
+    io.write_csv(prod, f"{out_dir}/product.csv")
+    io.write_csv(psd, f"{out_dir}/psd.csv")
+    io.write_csv(ts, f"{out_dir}/timeseries.csv")
+    io.write_csv(retained, f"{out_dir}/retained.csv")
+    io.write_csv(pd.DataFrame([summary]), f"{out_dir}/summary.csv")
+    io.write_yaml(cfg.to_dict(conf), f"{out_dir}/config_resolved.yaml",
+                  header="resolved configuration of this run (rerun with taichi-crusher run)")
+    return summary

@@ -1,0 +1,122 @@
+"""The cone crusher scene: mantle kinematics, a ball on the cone, flow-through, choke."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from taichi_crusher import config as cfg
+from taichi_crusher import crusher, geometry, walls
+from taichi_crusher.simulation import Contact, Material, Simulation
+
+
+def crusher_config(**sections):
+    base = {"scene": "crusher", "material": {"youngs_modulus_gpa": 0.1},
+            "settle": {"max_time_s": 0.25}, "output": {"every_s": 0.05}}
+    for key, value in sections.items():
+        base[key] = {**base.get(key, {}), **value}
+    return cfg.build(cfg.CrusherConfig, base)
+
+
+@pytest.mark.parametrize("spin", ["paper", "none", "given"])
+def test_mantle_surface_velocity_is_the_derivative_of_its_motion(spin):
+    """v(x) = (w_ecc e_z + w_spin a) x (x - P) equals the central difference of a
+    material point x(t) = C(t) + Q(t) b, within 1e-6 relative; and the in-kernel
+    pose equals geometry.mantle_frame (the pose the CSS measurement uses)."""
+    conf = crusher_config(motion={"spin": spin, "spin_rpm": 40.0, "speed_rpm": 300.0},
+                          feed={"n": 3, "d_min_mm": 6, "d_max_mm": 8})
+    sim, geo, _ = crusher.build(conf)
+    k = sim.wall_index("mantle")
+    sim.engine.walls.set_gyration(k, t_start=0.0)
+    w_ecc = 300 * crusher.RPM
+    w_spin = float(sim.engine.walls.gyration[k][3])
+    body = np.array([0.12, 0.05, 0.04])
+
+    def point(t):
+        s = sim.engine.wall_kinematics(k, t, [0.0, 0.0, 0.0]).to_numpy()
+        return s[:3] + s[3:12].reshape(3, 3) @ body, s
+
+    for t in (0.0123, 0.05, 0.1777):
+        h = 1e-6
+        x, s = point(t)
+        np.testing.assert_allclose(s[3:12].reshape(3, 3), geo.mantle_frame(t, w_ecc, w_spin),
+                                   atol=1e-12)
+        v = sim.engine.wall_kinematics(k, t, x).to_numpy()[12:]
+        fd = (point(t + h)[0] - point(t - h)[0]) / (2 * h)
+        assert np.linalg.norm(v - fd) <= 1e-6 * np.linalg.norm(fd)
+        np.testing.assert_allclose(v, geo.mantle_point_velocity(x, t, w_ecc, w_spin), rtol=1e-9)
+
+
+@pytest.mark.parametrize("mu, rolls", [(0.37, True), (0.0, False)])
+def test_ball_on_the_static_mantle_cone(mu, rolls):
+    """On the cone (generator at alpha = 45 deg): rolls with a = 5/7 g sin(alpha)
+    (tan alpha <= 3.5 mu) or slides with a = g sin(alpha) for mu = 0, within 1 %."""
+    geo = geometry.build_geometry(geometry.CrusherParams.from_mm_deg())
+    alpha = math.radians(45.0)
+    cone = walls.Revolution(name="mantle", profile=[tuple(p) for p in geo.mantle_frustum],
+                            friction=mu)
+    R_ball = 0.005
+    rho0, z0 = geo.mantle_frustum[0]
+    s_along = 0.07                                  # metres up the generator from the rim
+    surface = np.array([rho0 - s_along * math.cos(alpha), 0.0, z0 + s_along * math.sin(alpha)])
+    normal = np.array([math.sin(alpha), 0.0, math.cos(alpha)])
+    down = np.array([math.cos(alpha), 0.0, -math.sin(alpha)])
+    sim = Simulation(domain=([-0.2, -0.2, -0.05], [0.2, 0.2, 0.2]), walls=[cone],
+                     max_radius=R_ball, material=Material(youngs_modulus=70e9),
+                     contact=Contact(friction=mu), dt_safety=0.2, kernel_mode="serial")
+    m = 2650 * 4 / 3 * math.pi * R_ball ** 3
+    overlap = m * 9.81 * math.cos(alpha) / (4 * R_ball * 70e9)
+    sim.add_balls([surface + (R_ball - overlap) * normal], R_ball)
+    sim.run(duration=0.005)
+    ts, ss = [], []
+    for _ in range(30):
+        sim.run(duration=0.002)
+        ts.append(sim.time)
+        ss.append(sim.balls()["x"][0] @ down)
+    a = 2 * np.polyfit(ts, ss, 2)[0]
+    g = 9.81
+    expected = 5 / 7 * g * math.sin(alpha) if rolls else g * math.sin(alpha)
+    assert a == pytest.approx(expected, rel=1e-2)
+
+
+def test_flow_through_of_a_feed_finer_than_css(tmp_path):
+    """Breakage off, feed 6-10 mm through CSS 15 mm: every ball exits, none is lost,
+    the product PSD equals the feed PSD exactly and the mass balance closes."""
+    conf = crusher_config(feed={"n": 60, "d_min_mm": 6, "d_max_mm": 10, "seed": 4},
+                          stop={"time_s": 3.0, "stall_s": 0.5})
+    s = crusher.run(conf, tmp_path, progress=lambda m: None)
+    assert s["stop_reason"] == "all feed exited"
+    assert s["product_balls"] == 60 and s["retained_balls"] == 0
+    assert abs(s["mass_balance_error"]) <= 1e-12
+    psd = pd.read_csv(tmp_path / "psd.csv")
+    np.testing.assert_array_equal(psd["product_passing_pct"], psd["feed_passing_pct"])
+    product = pd.read_csv(tmp_path / "product.csv")
+    assert sorted(product["id"]) == list(range(60))
+    ts = pd.read_csv(tmp_path / "timeseries.csv")
+    assert ts["mass_exited_kg"].is_monotonic_increasing
+    assert ts["mass_exited_kg"].iloc[-1] == pytest.approx(s["feed_mass_kg"], rel=1e-12)
+    for name in ("summary.csv", "retained.csv", "config_resolved.yaml"):
+        assert (tmp_path / name).exists()
+
+
+def test_paper_feed_without_breakage_chokes(tmp_path):
+    """Breakage off, the paper's feed (14-28 mm, coarser than the OSS): the run stops
+    as a choked chamber, and product + retained mass equals the feed mass exactly."""
+    conf = crusher_config(feed={"n": 120, "seed": 1}, material={"youngs_modulus_gpa": 1.0},
+                          stop={"time_s": 4.0, "stall_s": 0.4})
+    s = crusher.run(conf, tmp_path, progress=lambda m: None)
+    assert s["stop_reason"] == "choked chamber"
+    assert s["retained_balls"] > 0
+    assert s["product_mass_kg"] + s["retained_mass_kg"] == pytest.approx(s["feed_mass_kg"],
+                                                                        rel=1e-13)
+    assert abs(s["mass_balance_error"]) <= 1e-12
+
+
+def test_same_seed_same_product_table(tmp_path):
+    conf = crusher_config(feed={"n": 25, "d_min_mm": 6, "d_max_mm": 10, "seed": 9},
+                          stop={"time_s": 2.0, "stall_s": 0.5})
+    crusher.run(conf, tmp_path / "a", progress=lambda m: None)
+    crusher.run(conf, tmp_path / "b", progress=lambda m: None)
+    a = (tmp_path / "a" / "product.csv").read_bytes()
+    assert a == (tmp_path / "b" / "product.csv").read_bytes()
+    assert len(a.splitlines()) == 26

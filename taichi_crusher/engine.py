@@ -35,12 +35,14 @@ import numpy as np
 import taichi as ti
 from taichi.lang.util import to_numpy_type
 
+from .breakage import Q_OVER_SIGMA
 from .contact import dashpot, linear_law, series
 from .state import ParticleStore
 from .walls import WallSet
 
 OK, PAIR_OVERFLOW, OUT_OF_DOMAIN, NON_FINITE, ESCAPED = 0, 1, 2, 3, 4
 STEP, PRIME, COMPLETE = 0, 1, 2   # cycle modes
+NO_BREAKAGE, Q_CRITERION, FORCE_CRITERION = 0, 1, 2   # breakage criteria (compiled in)
 MAX_CELLS_PER_BALL, MIN_CELL_CAP = 64, 1 << 18   # grid size cap (cells per ball slot, floor)
 STATUS_TEXT = {OK: "ok", PAIR_OVERFLOW: "neighbour pair capacity exceeded",
                OUT_OF_DOMAIN: "ball left the simulation domain",
@@ -59,7 +61,7 @@ class Engine:
     """
 
     def __init__(self, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                 rotation=True, local_damping=False):
+                 rotation=True, local_damping=False, breakage=NO_BREAKAGE):
         self.capacity = int(capacity)
         self.pair_capacity = int(pair_capacity)
         self.wall_specs = list(walls)
@@ -74,6 +76,7 @@ class Engine:
         self.cell_size = max(float(cell_size), float(np.cbrt(np.prod(extent) / max_cells)))
         self.rotation = bool(rotation)
         self.local_damping = bool(local_damping)
+        self.breakage = int(breakage)
         dims = np.maximum(np.ceil((np.subtract(self.domain_hi, self.domain_lo)) / self.cell_size), 1).astype(int)
         self.dims = tuple(int(d) for d in dims)
         self.n_cells = int(np.prod(dims))
@@ -96,6 +99,13 @@ class Engine:
         self.exit_z = ti.field(float, ())       # balls whose centre falls below leave (m)
         self.exit_r2 = ti.field(float, ())      # ... if within this squared radius of the z axis
         self.exited = ti.field(ti.i32, ())      # balls that left through the exit
+        # breakage: stress sums, candidates (only used when compiled with a criterion)
+        nb = c if self.breakage else 1
+        self.stress_sum = ti.Matrix.field(3, 3, float, nb)   # sum (x_c - x_p) (x) F (N m)
+        self.max_force = ti.field(float, nb)                 # largest contact force (N)
+        self.check_breakage = ti.field(ti.i32, ())           # 0 during a freeze
+        self.broken_count = ti.field(ti.i32, ())
+        self.broken = ti.field(ti.i32, nb)                   # slots that reached their strength
         # bookkeeping
         self.status = ti.field(ti.i32, ())
         self.bad_ball = ti.field(ti.i32, ())
@@ -117,6 +127,7 @@ class Engine:
         self.gravity[None] = [0.0, 0.0, -9.81]
         self.need_rebuild[None] = 1
         self.exit_z[None] = -np.inf
+        self.check_breakage[None] = 1
 
     # ------------------------------------------------------------------ grid
     @ti.func
@@ -267,6 +278,8 @@ class Engine:
         ri = self.p.radius[i]
         f = m * self.gravity[None]
         tq = ti.Vector([0.0, 0.0, 0.0])
+        stress = ti.Matrix.zero(float, 3, 3)
+        fmax = 0.0
         time = self.time[None]
         for k in range(self.n_walls):
             touching = 0
@@ -287,6 +300,9 @@ class Engine:
                     self.wall_fs[i, k] = fs
                     f += fc
                     tq += (xc - xi).cross(fc)
+                    if ti.static(self.breakage):
+                        stress += (xc - xi).outer_product(fc)
+                        fmax = ti.max(fmax, fc.norm())
                     self.walls.force[k] -= fc
                     self.walls.torque[k] -= (xc - self.walls.reference(k, time)).cross(fc)
                     self.walls.power[k] += fc.dot(vwall)
@@ -294,6 +310,9 @@ class Engine:
                 self.wall_fs[i, k] = ti.Vector([0.0, 0.0, 0.0])
         self.p.f[i] = f
         self.p.t[i] = tq
+        if ti.static(self.breakage):
+            self.stress_sum[i] = stress
+            self.max_force[i] = fmax
 
     @ti.func
     def pair_forces(self, i, dt_inc):
@@ -304,6 +323,8 @@ class Engine:
         mi = self.p.mass[i]
         fi = ti.Vector([0.0, 0.0, 0.0])
         ti_ = ti.Vector([0.0, 0.0, 0.0])
+        si = ti.Matrix.zero(float, 3, 3)
+        fmi = 0.0
         for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
             j = self.nb_j[cur, kk]
             d = self.p.x[j] - xi
@@ -331,10 +352,35 @@ class Engine:
                 self.p.f[j] -= fc
                 if ti.static(self.rotation):
                     self.p.t[j] -= (xc - self.p.x[j]).cross(fc)
+                if ti.static(self.breakage):
+                    si += (xc - xi).outer_product(fc)
+                    self.stress_sum[j] -= (xc - self.p.x[j]).outer_product(fc)
+                    size = fc.norm()
+                    fmi = ti.max(fmi, size)
+                    ti.atomic_max(self.max_force[j], size)
             self.nb_fs[cur, kk] = fs_new
         self.p.f[i] += fi
         if ti.static(self.rotation):
             self.p.t[i] += ti_
+        if ti.static(self.breakage):
+            self.stress_sum[i] += si
+            ti.atomic_max(self.max_force[i], fmi)
+
+    @ti.func
+    def reaches_strength(self, i):
+        """Criterion of ball i: q >= 0.9 sigma_s, or max contact force >= sigma_s d^2."""
+        hit = 0
+        if ti.static(self.breakage == Q_CRITERION):
+            r = self.p.radius[i]
+            S = self.stress_sum[i]
+            sigma = -(S + S.transpose()) * (0.5 / (4.0 / 3.0 * ti.math.pi * r ** 3))
+            dev = sigma - sigma.trace() / 3.0 * ti.Matrix.identity(float, 3)
+            q = ti.sqrt((dev * dev).sum() / 3.0)
+            hit = q >= Q_OVER_SIGMA * self.p.strength[i]
+        if ti.static(self.breakage == FORCE_CRITERION):
+            d = 2.0 * self.p.radius[i]
+            hit = self.max_force[i] >= self.p.strength[i] * d * d
+        return hit
 
     @ti.func
     def force_phases(self, dt_inc, kick):
@@ -367,6 +413,11 @@ class Engine:
                     self.p.t[i] = tq
                 if kick:
                     self.kick(i, 0.5 * self.dt[None])
+                if ti.static(self.breakage):
+                    if self.check_breakage[None] and self.p.strength[i] > 0.0:
+                        if self.reaches_strength(i):
+                            slot = ti.atomic_add(self.broken_count[None], 1)
+                            self.broken[slot] = i
         # top-level statements: one serial task (a parallel loop of 1 costs tens of us)
         if self.status[None] == OK and kick:
             self.steps_done[None] += 1
@@ -395,7 +446,7 @@ class Engine:
         """
         ti.loop_config(serialize=True)
         for _ in range(nsteps):
-            if self.status[None] == OK:
+            if self.status[None] == OK and self.broken_count[None] == 0:
                 self.cycle(mode)
 
     @ti.kernel
@@ -410,16 +461,18 @@ class Engine:
         self.rebuild_phases()
 
     @ti.kernel
-    def parallel_forces(self):
-        """Step part 3: forces and the closing half kick."""
+    def parallel_forces(self) -> ti.i32:
+        """Step part 3: forces and the closing half kick; returns 1 on a stop event."""
         self.force_phases(self.dt[None], True)
+        return (self.status[None] != OK) + (self.broken_count[None] > 0)
 
     def advance_parallel(self, nsteps):
         """``nsteps`` steps, each phase a parallel task."""
         for _ in range(nsteps):
             if self.parallel_kick_drift():
                 self.parallel_rebuild()
-            self.parallel_forces()
+            if self.parallel_forces():
+                break
 
     def prime(self):
         """Grid, list and forces for the current state (no time passes)."""
@@ -495,11 +548,11 @@ class Engine:
     # ------------------------------------------------------------------ reuse
     @staticmethod
     def key(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin, rotation=True,
-            local_damping=False):
+            local_damping=False, breakage=NO_BREAKAGE):
         """Everything the compiled kernels depend on: equal keys can share an engine."""
         return (int(capacity), int(pair_capacity), WallSet.shape_of(walls),
                 tuple(map(float, domain_lo)), tuple(map(float, domain_hi)), float(cell_size),
-                float(skin), bool(rotation), bool(local_damping))
+                float(skin), bool(rotation), bool(local_damping), int(breakage))
 
     @ti.kernel
     def _clear_lists(self):
@@ -514,10 +567,13 @@ class Engine:
         self.wall_specs = list(walls)
         self.p.from_numpy({"x": np.zeros((0, 3))})
         self._clear_lists()
-        for name in ("n_alloc", "status", "bad_ball", "steps_done", "rebuilds", "parity", "exited"):
+        for name in ("n_alloc", "status", "bad_ball", "steps_done", "rebuilds", "parity", "exited",
+                     "broken_count"):
             getattr(self, name)[None] = 0
         self.exit_z[None] = -np.inf
         self.exit_r2[None] = 0.0
+        self.check_breakage[None] = 1
+        self.walls.frozen[None] = 0
         for name in ("time", "dt", "max_disp2", "beta_n", "beta_s", "mu", "alpha"):
             getattr(self, name)[None] = 0.0
         self.need_rebuild[None] = 1
@@ -536,7 +592,8 @@ class Engine:
     def scalars(self):
         return {name: getattr(self, name)[None] for name in
                 ("n_alloc", "time", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
-                 "need_rebuild", "rebuilds", "parity", "exit_z", "exit_r2", "exited")} | \
+                 "need_rebuild", "rebuilds", "parity", "exit_z", "exit_r2", "exited",
+                 "check_breakage")} | \
             {"gravity": self.gravity[None].to_numpy()}
 
     def copy_from(self, other):
@@ -545,7 +602,7 @@ class Engine:
         self.p.from_numpy(other.p.to_numpy(n))
         s = other.scalars()
         for name in ("n_alloc", "time", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
-                     "rebuilds", "exit_z", "exit_r2", "exited"):
+                     "rebuilds", "exit_z", "exit_r2", "exited", "check_breakage"):
             getattr(self, name)[None] = s[name]
         self.gravity[None] = s["gravity"].tolist()
         for name in ("active", "force", "torque", "power", "gyration"):
@@ -577,7 +634,7 @@ _POOL = {}
 
 
 def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-            rotation=True, local_damping=False):
+            rotation=True, local_damping=False, breakage=NO_BREAKAGE):
     """An engine for ``owner``: a free pooled one with the same key (reset), or a new one.
 
     Compiling the step kernel for a new engine takes seconds (its fields are new),
@@ -585,7 +642,7 @@ def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_si
     later scenes of the same shape (test suites, sweep cases in one process).
     """
     key = Engine.key(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                     rotation, local_damping)
+                     rotation, local_damping, breakage)
     for engine, ref in _POOL.get(key, []):
         if ref() is None:
             engine.reset(walls)
@@ -593,6 +650,6 @@ def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_si
                          [(engine, weakref.ref(owner))]
             return engine
     engine = Engine(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                    rotation, local_damping)
+                    rotation, local_damping, breakage)
     _POOL.setdefault(key, []).append((engine, weakref.ref(owner)))
     return engine

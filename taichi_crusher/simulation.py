@@ -66,7 +66,7 @@ class Simulation:
     def __init__(self, domain, walls=(), max_radius=0.014, material=Material(), contact=Contact(),
                  gravity=(0.0, 0.0, -9.81), dt=None, dt_safety=0.2, skin_ratio=0.2,
                  kernel_mode="auto", rotation=True, capacity=256, pair_capacity=None,
-                 chunk_steps=2000):
+                 chunk_steps=2000, breakage=engine_pool.NO_BREAKAGE, local_damping=False):
         runtime.init() if not runtime.active() else None
         if kernel_mode not in ("auto", "serial", "parallel"):
             raise ValueError(f"kernel_mode must be auto, serial or parallel, got {kernel_mode!r}")
@@ -90,7 +90,8 @@ class Simulation:
         self.engine = engine_pool.acquire(self, capacity, pair_capacity or 8 * capacity, walls, lo,
                                           hi, cell_size=2.0 * max_radius + skin, skin=skin,
                                           rotation=rotation,
-                                          local_damping=contact.local_damping > 0)
+                                          local_damping=local_damping or contact.local_damping > 0,
+                                          breakage=breakage)
         e = self.engine
         e.gravity[None] = list(map(float, gravity))
         e.beta_n[None] = contact.damping_ratio
@@ -119,8 +120,13 @@ class Simulation:
     def dt(self):
         return float(self.engine.dt[None])
 
-    def add_balls(self, x, radius, v=None, w=None, material=None, strength=None):
-        """Append balls (centres x (n, 3) m, radii (n,) m, optional velocities)."""
+    def add_balls(self, x, radius, v=None, w=None, material=None, strength=None, mass=None,
+                  generation=None):
+        """Append balls (centres x (n, 3) m, radii (n,) m, optional velocities).
+
+        mass: given masses (kg; default density x volume), so that fragments carry
+        exactly their share of the parent's mass. Returns the new slots.
+        """
         x = np.atleast_2d(np.asarray(x, float))
         radius = np.broadcast_to(np.asarray(radius, float), (len(x),)).copy()
         if x.shape[1] != 3 or not np.all(np.isfinite(x)):
@@ -137,10 +143,13 @@ class Simulation:
             "x": x, "v": np.zeros((k, 3)) if v is None else np.asarray(v, float).reshape(k, 3),
             "w": np.zeros((k, 3)) if w is None else np.asarray(w, float).reshape(k, 3),
             "x_build": x, "radius": radius,
-            "mass": mat.density * 4.0 / 3.0 * math.pi * radius ** 3,
+            "mass": mat.density * 4.0 / 3.0 * math.pi * radius ** 3 if mass is None
+            else np.asarray(mass, float).reshape(k),
             "kn": mat.kn(radius), "ks": mat.stiffness_ratio * mat.kn(radius),
             "strength": np.zeros(k) if strength is None else np.asarray(strength, float),
-            "generation": np.zeros(k, np.int32), "active": np.ones(k, np.int32),
+            "generation": np.zeros(k, np.int32) if generation is None
+            else np.asarray(generation, np.int32).reshape(k),
+            "active": np.ones(k, np.int32),
             "ident": np.arange(self._next_ident, self._next_ident + k, dtype=np.int32),
         }
         new["inertia"] = 0.4 * new["mass"] * radius ** 2
@@ -155,6 +164,14 @@ class Simulation:
             self._grow(capacity=max(total, 2 * self.engine.capacity))
         self.engine.p.from_numpy(merged)
         self.engine.n_alloc[None] = total
+        self._primed = False
+        return np.arange(total - k, total)
+
+    def deactivate(self, slots):
+        """Take balls out of the scene (replaced by fragments); they are not product."""
+        data = self.engine.p.to_numpy(self.n)
+        data["active"][np.asarray(slots, int)] = 0
+        self.engine.p.from_numpy(data)
         self._primed = False
 
     def balls(self):
@@ -214,29 +231,47 @@ class Simulation:
         self._check()
         self._primed = True
 
-    def run(self, duration=None, steps=None):
-        """Advance by ``duration`` seconds (rounded up to whole steps) or ``steps`` steps."""
+    def run(self, duration=None, steps=None, on_breakage=None):
+        """Advance by ``duration`` seconds or by ``steps`` steps.
+
+        When balls reach their strength the engine stops after that step and
+        ``on_breakage(sim, slots)`` replaces them (dt may change), then the run
+        goes on; without a handler, reaching a strength is ignored.
+        """
         if not self._primed:
             self.prime()
-        if steps is None:
-            if duration is None:
-                raise ValueError("run() needs duration or steps")
-            steps = int(math.ceil(duration / self.dt - 1e-9))
-        target = self.steps + steps
-        while self.steps < target:
-            todo = min(target - self.steps, self.chunk_steps)
+        if (duration is None) == (steps is None):
+            raise ValueError("run() needs exactly one of duration or steps")
+        t_end = None if duration is None else self.time + duration
+        target = None if steps is None else self.steps + steps
+        while True:
+            if target is not None:
+                todo = target - self.steps
+            else:
+                todo = int(math.ceil((t_end - self.time) / self.dt - 1e-6))
+            if todo <= 0:
+                return
+            todo = min(todo, self.chunk_steps)
             if self.serial():
                 self.engine.advance_serial(todo, STEP)
             else:
                 self.engine.advance_parallel(todo)
             self._check()
+            count = int(self.engine.broken_count[None])
+            if count:
+                slots = np.unique(self.engine.broken.to_numpy()[:count])
+                self.engine.broken_count[None] = 0
+                if on_breakage is not None:
+                    on_breakage(self, slots)
+                    if not self._primed:
+                        self.prime()
 
     def _grow(self, capacity=None, pair_capacity=None):
         e = old = self.engine
         self.engine = engine_pool.acquire(
             self, e.capacity if capacity is None else capacity,
             e.pair_capacity if pair_capacity is None else pair_capacity, e.wall_specs,
-            e.domain_lo, e.domain_hi, e.cell_size, e.skin, e.rotation, e.local_damping)
+            e.domain_lo, e.domain_hi, e.cell_size, e.skin, e.rotation, e.local_damping, e.breakage)
         self.engine.copy_from(old)
 
     def _check(self):

@@ -157,6 +157,8 @@ class WallSet:
         self.force = ti.Vector.field(3, float, nw)      # force of the balls on the wall (N)
         self.torque = ti.Vector.field(3, float, nw)     # their torque about reference() (N m)
         self.power = ti.field(float, nw)                # power the wall delivers to the balls (W)
+        self.frozen = ti.field(ti.i32, ())              # 1: every wall rests at frozen_time
+        self.frozen_time = ti.field(float, ())
         self.load(walls)
 
     @staticmethod
@@ -257,8 +259,11 @@ class WallSet:
         return g[2] * tau + g[4], g[3] * tau, g[1]
 
     @ti.func
-    def pose(self, k, time):
-        """(origin, frame) of wall k at ``time``: frame columns map wall to world axes."""
+    def pose(self, k, t):
+        """(origin, frame) of wall k at time t: frame columns map wall to world axes."""
+        time = t
+        if self.frozen[None]:
+            time = self.frozen_time[None]
         origin = self.origin0[k]
         frame = self.frame0[k]
         if self.motion[k] == TRANSLATE:
@@ -289,7 +294,9 @@ class WallSet:
     def point_velocity(self, k, point, time):
         """Velocity of the wall's material point at ``point`` (rigid motion)."""
         v = ti.Vector([0.0, 0.0, 0.0])
-        if self.motion[k] == TRANSLATE:
+        if self.frozen[None]:
+            v = ti.Vector([0.0, 0.0, 0.0])
+        elif self.motion[k] == TRANSLATE:
             v = self.velocity[k]
         elif self.motion[k] == GYRATE:
             g = self.gyration[k]

@@ -1,0 +1,162 @@
+"""Breakage by particle replacement (physics.md §2-3): strengths, criterion, splits.
+
+Ball stress (compression positive; Christoffersen et al. 1981, PFC's measure):
+    sigma_ij = -(1/V) sum_c (x_c - x_p)_i F^c_j,   V = 4/3 pi R^3, symmetrised,
+accumulated in the force kernels. Octahedral shear stress
+    q = 1/3 sqrt((s1-s2)^2 + (s1-s3)^2 + (s2-s3)^2) = sqrt(dev(sigma):dev(sigma) / 3),
+so the kernels test q without an eigen-solve; principal axes are computed here,
+on the host, for the few balls that break. A sphere squeezed between platens
+by F has q = (2 sqrt 2 / pi) F / d^2 = 0.9003 F / d^2 (the paper's q = 0.9 sigma).
+
+Strengths: Weibull survival P_s = exp(-(sigma / sigma0(d))^m) with the size
+effect sigma0(d) = sigma0_ref (d / d0)^b (Table 4: 18.2 MPa, 28 mm, -1.1, 2.65),
+sampled as sigma_s = sigma0(d) (-ln U)^(1/m). Criterion 'q': break when
+q >= 0.9 sigma_s. Criterion 'contact_force' (de Bono & McDowell, Geotechnique
+2016): break when the largest contact force >= sigma_s d^2 (the force a platen
+test at that strength would reach). Balls below d_min never break.
+
+Splits keep the mass exactly (fragment masses are fractions of the parent's,
+the last one the remainder) and place every fragment inside the parent on
+the minor principal axis n3 (the least compressive direction).
+"""
+import math
+
+import numpy as np
+
+TRIPLE_FRACTIONS = (0.6, 0.3, 0.1)
+EQUAL_FRACTIONS = (0.5, 0.5)
+PLATEN_Q_FACTOR = 2.0 * math.sqrt(2.0) / math.pi      # q = 0.9003 F / d^2
+Q_OVER_SIGMA = 0.9                                   # paper: q = 0.9 sigma
+
+
+def size_scaled_sigma0(d, sigma0_ref, d0, b):
+    """sigma0(d) = sigma0_ref (d / d0)^b (units of sigma0_ref)."""
+    return sigma0_ref * (np.asarray(d, float) / d0) ** b
+
+
+def weibull_strengths(d, sigma0_ref, d0, b, m, d_min, rng):
+    """One strength per diameter: sigma0(d) (-ln U)^(1/m); 0 (unbreakable) below d_min."""
+    d = np.asarray(d, float)
+    u = rng.uniform(0.0, 1.0, size=d.shape)
+    u = np.where(u <= 0.0, np.finfo(float).tiny, u)
+    s = size_scaled_sigma0(d, sigma0_ref, d0, b) * (-np.log(u)) ** (1.0 / m)
+    return np.where(d < d_min, 0.0, s)
+
+
+def octahedral_shear(sigma):
+    """q of stress tensor(s) (..., 3, 3): sqrt(dev:dev / 3)."""
+    sigma = np.asarray(sigma, float)
+    p = np.trace(sigma, axis1=-2, axis2=-1) / 3.0
+    dev = sigma - p[..., None, None] * np.eye(3)
+    return np.sqrt(np.sum(dev * dev, axis=(-2, -1)) / 3.0)
+
+
+def principal(sigma, rng, rel_tol=1e-9):
+    """(s1, s2, s3, n3): principal stresses s1 >= s2 >= s3 and the minor axis n3.
+
+    When s2 == s3 (to rel_tol of the largest magnitude, e.g. platen loading) the
+    minor axis is drawn uniformly in that plane from ``rng``.
+    """
+    sym = 0.5 * (np.asarray(sigma, float) + np.asarray(sigma, float).T)
+    vals, vecs = np.linalg.eigh(sym)                    # ascending
+    s3, s2, s1 = vals
+    n3 = vecs[:, 0]
+    scale = max(np.max(np.abs(vals)), np.finfo(float).tiny)
+    if abs(s2 - s3) <= rel_tol * scale:
+        phi = rng.uniform(0.0, 2.0 * math.pi)
+        n3 = math.cos(phi) * vecs[:, 0] + math.sin(phi) * vecs[:, 1]
+    return s1, s2, s3, n3 / np.linalg.norm(n3)
+
+
+def split(kind, centre, radius, mass, axis):
+    """Fragments of one parent: (centres (k, 3), radii (k,), masses (k,)).
+
+    triple: 60 / 30 / 10 % by mass, radii 0.8434 R, 0.6694 R, 0.4642 R; the 60 %
+    piece touches the parent surface on +n3, the 30 % on -n3, the 10 % sits at
+    the +n3 end (physics.md §3). equal: two halves, radius 2^(-1/3) R = 0.7937 R,
+    at +-(R - r) n3. Each fragment lies inside the parent: |c_i - c| + r_i <= R.
+    """
+    fractions = {"triple": TRIPLE_FRACTIONS, "equal": EQUAL_FRACTIONS}[kind]
+    masses = np.array([f * mass for f in fractions[:-1]])
+    masses = np.append(masses, mass - masses.sum())
+    radii = radius * np.cbrt(masses / mass)
+    signs = np.array([1.0, -1.0, 1.0]) if kind == "triple" else np.array([1.0, -1.0])
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    offsets = signs[:, None] * (radius - radii)[:, None] * axis[None, :]
+    return np.asarray(centre, float) + offsets, radii, masses
+
+
+class Breaker:
+    """Replaces balls that reached their strength by fragments; logs every event.
+
+    kind: 'triple' or 'equal'; strengths: sigma0_ref (Pa), d0 (m), b, m, d_min (m);
+    relaxation: 'freeze' or 'none'; rng: numpy Generator (strengths, axes).
+    """
+
+    def __init__(self, kind="triple", sigma0_ref=18.2e6, d0=0.028, b=-1.1, m=2.65, d_min=0.004,
+                 relaxation="freeze", rng=None, freeze_tolerance=0.01, freeze_max_cycles=5000):
+        if kind not in ("triple", "equal"):
+            raise ValueError(f"breakage.split must be triple or equal, got {kind!r}")
+        if relaxation not in ("freeze", "none"):
+            raise ValueError(f"breakage.relaxation must be freeze or none, got {relaxation!r}")
+        self.kind = kind
+        self.params = dict(sigma0_ref=sigma0_ref, d0=d0, b=b, m=m, d_min=d_min)
+        self.relaxation = relaxation
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.freeze_tolerance = freeze_tolerance
+        self.freeze_max_cycles = freeze_max_cycles
+        self.events = []
+        self.freeze_cycles = 0
+        self.freezes = 0
+        self.next_ident = None
+
+    def strengths(self, diameters):
+        return weibull_strengths(diameters, rng=self.rng, **self.params)
+
+    def __call__(self, sim, slots):
+        """on_breakage handler for Simulation.run."""
+        e = sim.engine
+        data = e.p.to_numpy(sim.n)
+        stress = e.stress_sum.to_numpy()[slots]
+        new = {k: [] for k in ("x", "radius", "mass", "v", "w", "generation")}
+        parents = []
+        for slot, S in zip(slots, stress):
+            r = float(data["radius"][slot])
+            sigma = -0.5 * (S + S.T) / (4.0 / 3.0 * math.pi * r ** 3)
+            s1, s2, s3, n3 = principal(sigma, self.rng)
+            centres, radii, masses = split(self.kind, data["x"][slot], r, data["mass"][slot], n3)
+            k = len(radii)
+            new["x"].append(centres)
+            new["radius"].append(radii)
+            new["mass"].append(masses)
+            new["v"].append(np.repeat(data["v"][slot][None], k, 0))
+            new["w"].append(np.repeat(data["w"][slot][None], k, 0))
+            new["generation"].append(np.full(k, data["generation"][slot] + 1))
+            parents.append(dict(time_s=sim.time, parent_id=int(data["ident"][slot]),
+                                diameter_mm=2e3 * r, q_pa=float(octahedral_shear(sigma)),
+                                strength_pa=float(data["strength"][slot]),
+                                x_m=float(data["x"][slot][0]), y_m=float(data["x"][slot][1]),
+                                z_m=float(data["x"][slot][2]), n_fragments=k,
+                                generation=int(data["generation"][slot])))
+        arrays = {k: np.concatenate(v) for k, v in new.items()}
+        sim.deactivate(slots)
+        fresh = sim.add_balls(arrays["x"], arrays["radius"], v=arrays["v"], w=arrays["w"],
+                              mass=arrays["mass"], generation=arrays["generation"],
+                              strength=self.strengths(2 * arrays["radius"]))
+        idents = sim.engine.p.to_numpy(sim.n)["ident"][fresh]
+        start = 0
+        for ev in parents:
+            k = ev["n_fragments"]
+            ev["fragment_ids"] = " ".join(map(str, idents[start:start + k]))
+            ev["fragment_diameters_mm"] = " ".join(f"{2e3 * v:.4f}"
+                                                   for v in arrays["radius"][start:start + k])
+            start += k
+        cycles = 0
+        if self.relaxation == "freeze":
+            from .relax import freeze
+            cycles = freeze(sim, fresh, self.freeze_tolerance, self.freeze_max_cycles)
+            self.freeze_cycles += cycles
+            self.freezes += 1
+        for ev in parents:
+            ev["freeze_cycles"] = cycles
+        self.events.extend(parents)

@@ -1,0 +1,95 @@
+"""Relaxing the overlaps of new fragments (physics.md §4).
+
+``freeze``: the paper's freeze state. Velocities are recorded and zeroed,
+walls stop, gravity is off, every ball's density becomes 3e9 kg/m^3, the new
+fragments get kn = ks = 1e3 N/m, viscous damping is replaced by local damping
+0.9, and the system cycles (with the dt those masses and stiffnesses allow;
+simulated time does not advance) until the largest overlap of a new fragment
+is below ``tolerance`` x its radius, or ``max_cycles`` pass. Then densities,
+stiffnesses, damping, gravity and wall motion are restored, unbroken balls get
+their recorded velocities back and fragments their parent's.
+
+End condition and its bound: the fragments' strain energy at the start is
+E0 = sum 1/2 K delta0^2 with K ~ 1e3 N/m; local damping only removes energy,
+so the kinetic energy the freeze leaves behind is at most E0 (and it is thrown
+away: velocities are reset to the recorded ones). The overlap left when the
+freeze ends (<= tolerance r) then stores at most 1/2 K_real (tolerance r)^2
+per contact at the real stiffness.
+
+``none``: fragments start with their full overlaps (for comparison: that
+energy is released into the flow).
+"""
+import math
+
+import numpy as np
+
+FREEZE_DENSITY = 3e9        # kg/m^3 (paper)
+FREEZE_STIFFNESS = 1e3      # N/m (paper)
+FREEZE_LOCAL_DAMPING = 0.9  # (paper, Itasca 2008)
+
+
+def fresh_overlaps(sim, fresh):
+    """Largest overlap / radius of the balls ``fresh`` with any active ball (numpy)."""
+    data = sim.engine.p.to_numpy(sim.n)
+    pairs = sim.engine.pairs()
+    if len(pairs) == 0:
+        return 0.0
+    mark = np.zeros(sim.n, bool)
+    mark[fresh] = True
+    sel = (mark[pairs[:, 0]] | mark[pairs[:, 1]]) & (data["active"][pairs[:, 0]] == 1) & \
+        (data["active"][pairs[:, 1]] == 1)
+    p = pairs[sel]
+    if len(p) == 0:
+        return 0.0
+    x, r = data["x"], data["radius"]
+    overlap = r[p[:, 0]] + r[p[:, 1]] - np.linalg.norm(x[p[:, 0]] - x[p[:, 1]], axis=1)
+    return float(np.max(np.maximum(overlap, 0.0) / np.minimum(r[p[:, 0]], r[p[:, 1]])))
+
+
+def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2):
+    """Run the freeze state for the new fragments in slots ``fresh``; returns cycles."""
+    e = sim.engine
+    saved = e.p.to_numpy(sim.n)
+    scalars = dict(time=sim.time, steps=int(e.steps_done[None]), dt=float(e.dt[None]),
+                   gravity=e.gravity[None].to_numpy(), beta_n=float(e.beta_n[None]),
+                   beta_s=float(e.beta_s[None]), alpha=float(e.alpha[None]))
+    frozen = {k: v.copy() for k, v in saved.items()}
+    volume = 4.0 / 3.0 * math.pi * frozen["radius"] ** 3
+    frozen["mass"] = FREEZE_DENSITY * volume
+    frozen["inertia"] = 0.4 * frozen["mass"] * frozen["radius"] ** 2
+    frozen["kn"][fresh] = FREEZE_STIFFNESS
+    frozen["ks"][fresh] = FREEZE_STIFFNESS
+    frozen["v"][:] = 0.0
+    frozen["w"][:] = 0.0
+    e.p.from_numpy(frozen)
+    e.walls.frozen_time[None] = scalars["time"]
+    e.walls.frozen[None] = 1
+    e.gravity[None] = [0.0, 0.0, 0.0]
+    e.beta_n[None] = 0.0
+    e.beta_s[None] = 0.0
+    e.alpha[None] = FREEZE_LOCAL_DAMPING
+    e.check_breakage[None] = 0
+    act = frozen["active"] == 1
+    e.dt[None] = dt_safety * float(np.min(np.sqrt(frozen["mass"][act] /
+                                                   np.maximum(frozen["kn"], frozen["ks"])[act])))
+    e.prime()
+    cycles = 0
+    while cycles < max_cycles and fresh_overlaps(sim, fresh) > tolerance:
+        e.advance_serial(chunk, 0) if sim.serial() else e.advance_parallel(chunk)
+        sim._check()
+        cycles += chunk
+    # restore: positions stay relaxed, everything else as before
+    relaxed = e.p.to_numpy(sim.n)
+    for name in ("mass", "inertia", "kn", "ks", "v", "w"):
+        relaxed[name] = saved[name]
+    e.p.from_numpy(relaxed)
+    e.walls.frozen[None] = 0
+    e.time[None] = scalars["time"]
+    e.steps_done[None] = scalars["steps"]
+    e.gravity[None] = scalars["gravity"].tolist()
+    e.beta_n[None] = scalars["beta_n"]
+    e.beta_s[None] = scalars["beta_s"]
+    e.alpha[None] = scalars["alpha"]
+    e.check_breakage[None] = 1
+    sim._primed = False
+    return cycles

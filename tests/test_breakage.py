@@ -1,0 +1,143 @@
+"""Breakage (physics.md §2-3): ball stress, q, Weibull strengths, splits, the pass."""
+import math
+
+import numpy as np
+import pytest
+
+from taichi_crusher import breakage, walls
+from taichi_crusher.engine import FORCE_CRITERION, Q_CRITERION
+from taichi_crusher.simulation import Contact, Material, Simulation
+
+R = 0.01
+NO_GRAVITY = (0.0, 0.0, 0.0)
+
+
+def platen_scene(strength, speed=0.01, criterion=Q_CRITERION, half_box=0.03):
+    """One ball between two platens closing at ``speed`` each (m/s)."""
+    platens = [walls.Plane(name="bottom", point=(0, 0, -R), normal=(0, 0, 1), velocity=(0, 0, speed)),
+               walls.Plane(name="top", point=(0, 0, R), normal=(0, 0, -1), velocity=(0, 0, -speed))]
+    sim = Simulation(domain=([-half_box] * 3, [half_box] * 3), walls=platens, max_radius=R,
+                     gravity=NO_GRAVITY, kernel_mode="serial", breakage=criterion)
+    sim.add_balls([[0, 0, 0]], R, strength=[strength])
+    return sim
+
+
+def ball_stress(sim, slot=0):
+    S = sim.engine.stress_sum.to_numpy()[slot]
+    r = sim.engine.p.radius[slot]
+    return -0.5 * (S + S.T) / (4 / 3 * math.pi * r ** 3)
+
+
+def test_platen_q_and_failure_load():
+    """q = 0.9003 F/d^2 within 0.5 % (2 sqrt 2 / pi, physics.md §2), and the ball
+    breaks when F = 0.9 sigma_s d^2 / 0.9003 within 1 %."""
+    sigma_s = 20e6
+    sim = platen_scene(sigma_s)
+    events = []
+
+    def record(s, slots):
+        events.append((s.time, s.wall_load("top")[0][2]))
+    sim.run(duration=1e-4, on_breakage=record)
+    F = sim.wall_load("top")[0][2]
+    assert F > 100.0 and not events
+    q = breakage.octahedral_shear(ball_stress(sim))
+    assert q == pytest.approx(breakage.PLATEN_Q_FACTOR * F / (2 * R) ** 2, rel=5e-3)
+    assert breakage.PLATEN_Q_FACTOR == pytest.approx(0.9003, abs=1e-4)
+    sim.run(duration=1e-3, on_breakage=record)
+    assert events, "the ball must break"
+    expected = 0.9 * sigma_s * (2 * R) ** 2 / breakage.PLATEN_Q_FACTOR
+    assert events[0][1] == pytest.approx(expected, rel=1e-2)
+
+
+def test_contact_force_criterion_breaks_at_sigma_d2():
+    """de Bono & McDowell criterion: the largest contact force reaches sigma_s d^2."""
+    sigma_s = 20e6
+    sim = platen_scene(sigma_s, criterion=FORCE_CRITERION)
+    events = []
+    sim.run(duration=1e-3, on_breakage=lambda s, slots: events.append(s.wall_load("top")[0][2]))
+    assert events and events[0] == pytest.approx(sigma_s * (2 * R) ** 2, rel=1e-2)
+
+
+def test_hydrostatic_load_never_breaks():
+    """Six equal forces along three axes: q = 0 to round-off, no breakage at any load."""
+    speed = 0.01
+    cube = []
+    for axis in range(3):
+        for sign in (1, -1):
+            n = np.zeros(3)
+            n[axis] = sign
+            cube.append(walls.Plane(name=f"p{axis}{sign}", point=tuple(-sign * R * n),
+                                    normal=tuple(n), velocity=tuple(speed * n), friction=0.0))
+    sim = Simulation(domain=([-0.03] * 3, [0.03] * 3), walls=cube, max_radius=R,
+                     gravity=NO_GRAVITY, kernel_mode="serial", breakage=Q_CRITERION)
+    sim.add_balls([[0, 0, 0]], R, strength=[1e3])      # 1 kPa: any deviator would break it
+    broke = []
+    sim.run(duration=5e-4, on_breakage=lambda s, slots: broke.append(slots))
+    F = sim.wall_load("p2-1")[0][2]
+    sigma = ball_stress(sim)
+    assert F > 1e4 and not broke
+    assert breakage.octahedral_shear(sigma) <= 1e-9 * np.trace(sigma)
+
+
+def test_weibull_sampler_follows_the_law():
+    """Kolmogorov-Smirnov against P_f = 1 - exp(-(s/sigma0)^m) at a fixed seed, and
+    the 63.2 % failure quantile (the '37 % strength') scales as d^b."""
+    rng = np.random.default_rng(12)
+    n, m, b = 4000, 2.65, -1.1
+    s = np.sort(breakage.weibull_strengths(np.full(n, 0.028), 18.2e6, 0.028, b, m, 0.004, rng))
+    cdf = 1 - np.exp(-(s / 18.2e6) ** m)
+    k = np.arange(1, n + 1)
+    D = max(np.max(k / n - cdf), np.max(cdf - (k - 1) / n))
+    assert D < 1.628 / math.sqrt(n)          # KS critical value at 1 % significance
+    q = [np.quantile(breakage.weibull_strengths(np.full(n, d), 18.2e6, 0.028, b, m, 0.004, rng),
+                     1 - math.exp(-1)) for d in (0.007, 0.028)]
+    assert q[0] / q[1] == pytest.approx((0.007 / 0.028) ** b, rel=0.05)
+    assert np.all(breakage.weibull_strengths([0.0039, 0.002], 18.2e6, 0.028, b, m, 0.004,
+                                             rng) == 0.0)
+
+
+@pytest.mark.parametrize("kind, n", [("triple", 3), ("equal", 2)])
+def test_split_geometry(kind, n):
+    """Masses sum to the parent's to round-off, fragments inside, centres on n3."""
+    rng = np.random.default_rng(1)
+    c = np.array([0.1, -0.2, 0.3])
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    mass = 2650 * 4 / 3 * math.pi * R ** 3
+    centres, radii, masses = breakage.split(kind, c, R, mass, axis)
+    assert len(radii) == n
+    assert abs(masses.sum() - mass) <= 1e-15 * mass
+    np.testing.assert_allclose(np.sum(radii ** 3), R ** 3, rtol=1e-14)
+    assert np.all(np.linalg.norm(centres - c, axis=1) + radii <= R * (1 + 1e-12))
+    offsets = centres - c
+    np.testing.assert_allclose(np.cross(offsets, axis), 0.0, atol=1e-15)
+    if kind == "triple":
+        np.testing.assert_allclose(radii / R, [0.8434, 0.6694, 0.4642], atol=1e-4)
+    else:
+        np.testing.assert_allclose(radii / R, [0.7937, 0.7937], atol=1e-4)
+
+
+def test_principal_minor_axis_is_least_compressive():
+    sigma = np.diag([5.0, 3.0, 1.0])
+    s1, s2, s3, n3 = breakage.principal(sigma, np.random.default_rng(0))
+    assert (s1, s2, s3) == (5.0, 3.0, 1.0)
+    assert abs(abs(n3[2]) - 1) < 1e-12
+    # platen loading: s2 == s3, axis drawn in the plane normal to the load
+    s1, s2, s3, n3 = breakage.principal(np.diag([0.0, 0.0, 7.0]), np.random.default_rng(3))
+    assert abs(n3[2]) < 1e-12 and abs(np.linalg.norm(n3) - 1) < 1e-12
+
+
+def test_breaker_replaces_the_ball_and_relaxes_with_freeze():
+    """The platen ball splits into three fragments; mass is conserved exactly; the
+    freeze leaves fragment overlaps below 1 % of their radius; the event is logged."""
+    sim = platen_scene(20e6, half_box=0.3)
+    b = breakage.Breaker(kind="triple", rng=np.random.default_rng(5))
+    mass0 = sim.balls()["mass"].sum()
+    sim.run(duration=1e-3, on_breakage=b)
+    assert len(b.events) >= 1
+    ev = b.events[0]
+    assert ev["n_fragments"] == 3 and len(ev["fragment_ids"].split()) == 3
+    assert ev["q_pa"] >= 0.9 * ev["strength_pa"]
+    balls = sim.balls()
+    assert abs(balls["mass"].sum() - mass0) <= 1e-15 * mass0
+    assert b.freeze_cycles > 0

@@ -304,6 +304,27 @@ class CrusherFeedConfig(BallFeedConfig):
 
 
 @dataclass(frozen=True)
+class BreakageConfig:
+    """Particle replacement (physics.md §2-4; Table 4 defaults)."""
+    enabled: bool = spec(True, doc="break balls that reach their strength")
+    criterion: str = spec("q", choices=("q", "contact_force"),
+                          doc="q >= 0.9 sigma_s (paper) or max contact force >= sigma_s d^2")
+    split: str = spec("triple", choices=("triple", "equal"), doc="breakage function")
+    sigma0_ref_mpa: float = spec(18.2, "MPa", lo=0, lo_open=True, doc="37 % strength at d0")
+    d0_mm: float = spec(28.0, "mm", lo=0, lo_open=True, doc="reference size of sigma0_ref")
+    size_exponent_b: float = spec(-1.1, "", lo=-10, hi=10, doc="size effect sigma0 ~ d^b")
+    weibull_modulus: float = spec(2.65, "", lo=0, lo_open=True, hi=100,
+                                  doc="Weibull modulus m (Table 4: 2.65; text: 2.95)")
+    d_min_mm: float = spec(4.0, "mm", lo=0, doc="comminution limit: smaller balls never break")
+    relaxation: str = spec("freeze", choices=("freeze", "none"),
+                           doc="how fragment overlaps are relaxed")
+    freeze_tolerance: float = spec(0.01, "", lo=0, lo_open=True,
+                                   doc="freeze ends when fragment overlaps < this x radius")
+    freeze_max_cycles: int = spec(5000, "", lo=1, doc="cycle cap of one freeze")
+    seed: int = spec(7, "", lo=0, doc="random seed of strengths and split axes")
+
+
+@dataclass(frozen=True)
 class CrusherConfig:
     """A cone crusher run (physics.md §5-6)."""
     scene: str = spec("crusher", choices=("crusher",), doc="scene kind")
@@ -312,6 +333,7 @@ class CrusherConfig:
     feed: CrusherFeedConfig = field(default_factory=CrusherFeedConfig)
     material: MaterialConfig = field(default_factory=MaterialConfig)
     contact: ContactConfig = field(default_factory=ContactConfig)
+    breakage: BreakageConfig = field(default_factory=BreakageConfig)
     numerics: NumericsConfig = field(default_factory=NumericsConfig)
     settle: CrusherSettleConfig = field(default_factory=CrusherSettleConfig)
     stop: CrusherStopConfig = field(default_factory=CrusherStopConfig)

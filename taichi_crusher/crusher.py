@@ -17,7 +17,8 @@ Procedure (paper, "Simulation procedure"; physics.md §6):
 
 Outputs (CSV, written atomically): ``product.csv`` (every product ball),
 ``psd.csv`` (cumulative % passing of product and feed on the sieve series),
-``timeseries.csv`` (mass exited, balls in the chamber, kinetic energy, mantle
+``events.csv`` (every breakage: time, parent, size, q, strength, position,
+fragments, freeze cycles), ``timeseries.csv`` (mass exited, balls in the chamber, kinetic energy, mantle
 torque about the pivot and power, against time), ``retained.csv`` (balls
 still in the machine), ``summary.csv`` (one row: stop reason, mass balance,
 P10/P50/P80, throughput, power, steps, dt, wall time) and
@@ -30,14 +31,18 @@ import numpy as np
 import pandas as pd
 
 from . import config as cfg
-from . import feed, geometry, io, runtime, walls
+from . import breakage, feed, geometry, io, runtime, walls
+from .engine import FORCE_CRITERION, NO_BREAKAGE, Q_CRITERION
 from .simulation import Contact, Material, Simulation
 
 RPM = 2.0 * math.pi / 60.0
+EVENT_COLUMNS = ["time_s", "parent_id", "diameter_mm", "q_pa", "strength_pa", "x_m", "y_m", "z_m",
+                 "n_fragments", "generation", "fragment_ids", "fragment_diameters_mm",
+                 "freeze_cycles"]
 
 
 def build(conf: cfg.CrusherConfig):
-    """(Simulation, CrusherGeometry, feed arrays) for a crusher config; nothing runs."""
+    """(Simulation, CrusherGeometry, feed diameters, Breaker or None) for a config; nothing runs."""
     n = conf.numerics
     runtime.init(n.arch, n.precision, n.threads)
     g = conf.geometry
@@ -51,6 +56,7 @@ def build(conf: cfg.CrusherConfig):
     w_spin = geometry.spin_rate(conf.motion.spin, params, w_ecc, conf.motion.spin_rpm * RPM)
     motion = geo.mantle_motion(w_ecc, w_spin)
     c = conf.contact
+    bc = conf.breakage
     wall_list = []
     for wp in geometry.revolution_walls(geo):
         kw = wp.revolution_kwargs()
@@ -81,11 +87,23 @@ def build(conf: cfg.CrusherConfig):
         contact=Contact(damping_ratio=c.damping_ratio, friction=c.friction,
                         local_damping=c.local_damping),
         dt=n.dt, dt_safety=n.dt_safety, skin_ratio=n.skin_ratio, kernel_mode=n.kernel_mode,
-        capacity=conf.feed.n)
-    sim.add_balls(x, d / 2)
+        capacity=conf.feed.n,
+        breakage=NO_BREAKAGE if not bc.enabled else
+        (Q_CRITERION if bc.criterion == "q" else FORCE_CRITERION),
+        local_damping=bc.enabled and bc.relaxation == "freeze")
+    breaker = None
+    strength = None
+    if bc.enabled:
+        breaker = breakage.Breaker(
+            kind=bc.split, sigma0_ref=bc.sigma0_ref_mpa * 1e6, d0=bc.d0_mm * 1e-3,
+            b=bc.size_exponent_b, m=bc.weibull_modulus, d_min=bc.d_min_mm * 1e-3,
+            relaxation=bc.relaxation, rng=np.random.default_rng(bc.seed),
+            freeze_tolerance=bc.freeze_tolerance, freeze_max_cycles=bc.freeze_max_cycles)
+        strength = breaker.strengths(d)
+    sim.add_balls(x, d / 2, strength=strength)
     sim.engine.exit_z[None] = geo.exit_z
     sim.engine.exit_r2[None] = r_open ** 2
-    return sim, geo, d
+    return sim, geo, d, breaker
 
 
 def passing(diameters, masses, sieves):
@@ -112,7 +130,7 @@ def percentile_size(sieves, pct, target):
 def run(conf: cfg.CrusherConfig, out_dir, progress=print):
     """Run the procedure above; writes the output files and returns the summary row."""
     started = wallclock.time()
-    sim, geo, d = build(conf)
+    sim, geo, d, breaker = build(conf)
     feed_mass = float(np.sum(sim.balls()["mass"]))
     sim.prime()
     mantle = sim.wall_index("mantle")
@@ -120,7 +138,7 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
     # settle on wall 2
     g0 = sim.energy()["gravity"]
     while sim.time < conf.settle.max_time_s:
-        sim.run(duration=min(0.02, conf.settle.max_time_s - sim.time))
+        sim.run(duration=min(0.02, conf.settle.max_time_s - sim.time), on_breakage=breaker)
         e = sim.energy()
         released = g0 - e["gravity"]
         if released > 0 and e["kinetic"] + e["rotational"] < conf.settle.kinetic_ratio * released:
@@ -166,9 +184,11 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
     record()
     t_end = settled_at + conf.stop.time_s
     while True:
-        sim.run(duration=min(conf.output.every_s, t_end - sim.time))
+        sim.run(duration=min(conf.output.every_s, t_end - sim.time), on_breakage=breaker)
         left = record()
-        progress(f"t = {sim.time:.3f} s  exited {len(product)}/{conf.feed.n}  in chamber {left}")
+        events = len(breaker.events) if breaker else 0
+        progress(f"t = {sim.time:.3f} s  exited {len(product)} balls  in chamber {left}  "
+                 f"breakage events {events}")
         if left == 0:
             stop = "all feed exited"
             break
@@ -208,6 +228,10 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
         throughput_kg_s=product_mass / running, throughput_t_h=product_mass / running * 3.6,
         mantle_power_w=float(after["mantle_power_w"].mean()) if len(after) else np.nan,
         settled_at_s=settled_at, simulated_time_s=sim.time, mantle_time_s=running,
+        breakage_events=len(breaker.events) if breaker else 0,
+        freezes=breaker.freezes if breaker else 0,
+        freeze_cycles=breaker.freeze_cycles if breaker else 0,
+        final_balls=len(retained),
         steps=sim.steps, dt_s=sim.dt, wall_time_s=wallclock.time() - started,
         css_measured_mm=geo.css_measured * 1e3, oss_measured_mm=geo.oss_measured * 1e3)
     io.write_csv(prod, f"{out_dir}/product.csv")
@@ -215,6 +239,8 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
     io.write_csv(ts, f"{out_dir}/timeseries.csv")
     io.write_csv(retained, f"{out_dir}/retained.csv")
     io.write_csv(pd.DataFrame([summary]), f"{out_dir}/summary.csv")
+    io.write_csv(pd.DataFrame(breaker.events if breaker else [], columns=EVENT_COLUMNS),
+                 f"{out_dir}/events.csv")
     io.write_yaml(cfg.to_dict(conf), f"{out_dir}/config_resolved.yaml",
                   header="resolved configuration of this run (rerun with taichi-crusher run)")
     return summary

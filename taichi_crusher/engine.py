@@ -291,8 +291,8 @@ class Engine:
                     xc = xi + (ri - 0.5 * delta) * nrm
                     vwall = self.walls.point_velocity(k, xc, time)
                     vball = self.p.v[i] + self.p.w[i].cross(xc - xi)
-                    kn = series(self.p.kn[i], self.walls.kn[k])
-                    ks = series(self.p.ks[i], self.walls.ks[k])
+                    kn = series(self.p.kn_wall[i], self.walls.kn[k])
+                    ks = series(self.p.ks_wall[i], self.walls.ks[k])
                     fc, fs, slide = linear_law(nrm, delta, vwall - vball, kn, ks,
                                                dashpot(self.beta_n[None], m, kn),
                                                dashpot(self.beta_s[None], m, ks),
@@ -516,8 +516,8 @@ class Engine:
                     if self.walls.active[k]:
                         hit, nrm, dist, wp = self.walls.closest(k, xi, ri, time)
                         if hit:
-                            kn = series(self.p.kn[i], self.walls.kn[k])
-                            ks = series(self.p.ks[i], self.walls.ks[k])
+                            kn = series(self.p.kn_wall[i], self.walls.kn[k])
+                            ks = series(self.p.ks_wall[i], self.walls.ks[k])
                             ew += 0.5 * kn * (ri - dist) ** 2 + 0.5 * self.wall_fs[i, k].norm_sqr() / ks
         return ti.Vector([ek, er, eg, ep, ew])
 

@@ -70,15 +70,19 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2)
     e.alpha[None] = FREEZE_LOCAL_DAMPING
     e.check_breakage[None] = 0
     act = frozen["active"] == 1
-    e.dt[None] = dt_safety * float(np.min(np.sqrt(frozen["mass"][act] /
-                                                   np.maximum(frozen["kn"], frozen["ks"])[act])))
+    stiffest = np.maximum.reduce([frozen[k] for k in ("kn", "ks", "kn_wall", "ks_wall")])
+    e.dt[None] = dt_safety * float(np.min(np.sqrt(frozen["mass"][act] / stiffest[act])))
+    sim._primed = False          # a pair overflow in prime() grows the engine and re-primes
     e.prime()
+    sim._check()
     cycles = 0
     while cycles < max_cycles and fresh_overlaps(sim, fresh) > tolerance:
+        e = sim.engine           # may have grown
         e.advance_serial(chunk, 0) if sim.serial() else e.advance_parallel(chunk)
         sim._check()
         cycles += chunk
     # restore: positions stay relaxed, everything else as before
+    e = sim.engine
     relaxed = e.p.to_numpy(sim.n)
     for name in ("mass", "inertia", "kn", "ks", "v", "w"):
         relaxed[name] = saved[name]

@@ -153,6 +153,7 @@ class Simulation:
             "ident": np.arange(self._next_ident, self._next_ident + k, dtype=np.int32),
         }
         new["inertia"] = 0.4 * new["mass"] * radius ** 2
+        new["kn_wall"], new["ks_wall"] = new["kn"], new["ks"]
         self._next_ident += k
         merged = {name: np.concatenate([old[name], np.broadcast_to(new[name], old[name].shape[:0] +
                                                                    (k,) + old[name].shape[1:])])
@@ -191,7 +192,8 @@ class Simulation:
         b = self.balls()
         if len(b["mass"]) == 0:
             return math.inf
-        return float(np.min(np.sqrt(b["mass"] / np.maximum(b["kn"], b["ks"]))))
+        k = np.maximum.reduce([b["kn"], b["ks"], b["kn_wall"], b["ks_wall"]])
+        return float(np.min(np.sqrt(b["mass"] / k)))
 
     def _set_dt(self):
         limit = self.critical_dt()

@@ -12,7 +12,7 @@ from taichi.lang.util import to_numpy_type
 
 #: Per-ball arrays by kind (each a field of the same name).
 VECTORS = ("x", "v", "w", "f", "t", "x_build")
-SCALARS = ("radius", "mass", "inertia", "kn", "ks", "strength", "exit_time")
+SCALARS = ("radius", "mass", "inertia", "kn", "ks", "kn_wall", "ks_wall", "strength", "exit_time")
 INTEGERS = ("generation", "active", "ident")
 
 @ti.data_oriented
@@ -33,6 +33,8 @@ class ParticleStore:
         self.inertia = ti.field(float, c)              # 2/5 m R^2
         self.kn = ti.field(float, c)                   # ball normal stiffness (4 R E)
         self.ks = ti.field(float, c)                   # ball shear stiffness
+        self.kn_wall = ti.field(float, c)              # stiffness against walls (= kn, except
+        self.ks_wall = ti.field(float, c)              # for fragments in a freeze)
         self.strength = ti.field(float, c)             # drawn Weibull strength (Pa), 0: unbreakable
         self.exit_time = ti.field(float, c)            # time it left through the exit (s), 0: not
         self.generation = ti.field(ti.i32, c)          # 0 feed, +1 per split

@@ -130,10 +130,13 @@ def test_principal_minor_axis_is_least_compressive():
 def test_breaker_replaces_the_ball_and_relaxes_with_freeze():
     """The platen ball splits into three fragments; mass is conserved exactly; the
     freeze leaves fragment overlaps below 1 % of their radius; the event is logged."""
-    sim = platen_scene(20e6, half_box=0.3)
+    sim = platen_scene(20e6, half_box=1.0)
     b = breakage.Breaker(kind="triple", rng=np.random.default_rng(5))
     mass0 = sim.balls()["mass"].sum()
-    sim.run(duration=1e-3, on_breakage=b)
+    for _ in range(100):
+        sim.run(duration=2e-5, on_breakage=b)
+        if b.events:
+            break
     assert len(b.events) >= 1
     ev = b.events[0]
     assert ev["n_fragments"] == 3 and len(ev["fragment_ids"].split()) == 3
@@ -141,3 +144,6 @@ def test_breaker_replaces_the_ball_and_relaxes_with_freeze():
     balls = sim.balls()
     assert abs(balls["mass"].sum() - mass0) <= 1e-15 * mass0
     assert b.freeze_cycles > 0
+    from taichi_crusher.relax import fresh_overlaps
+    fresh = np.flatnonzero(sim.engine.p.to_numpy(sim.n)["generation"] == 1)
+    assert len(fresh) == 3 and fresh_overlaps(sim, fresh) <= 0.01

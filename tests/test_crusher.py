@@ -12,6 +12,7 @@ from taichi_crusher.simulation import Contact, Material, Simulation
 
 def crusher_config(**sections):
     base = {"scene": "crusher", "material": {"youngs_modulus_gpa": 0.1},
+            "breakage": {"enabled": False},
             "settle": {"max_time_s": 0.25}, "output": {"every_s": 0.05}}
     for key, value in sections.items():
         base[key] = {**base.get(key, {}), **value}
@@ -25,7 +26,7 @@ def test_mantle_surface_velocity_is_the_derivative_of_its_motion(spin):
     pose equals geometry.mantle_frame (the pose the CSS measurement uses)."""
     conf = crusher_config(motion={"spin": spin, "spin_rpm": 40.0, "speed_rpm": 300.0},
                           feed={"n": 3, "d_min_mm": 6, "d_max_mm": 8})
-    sim, geo, _ = crusher.build(conf)
+    sim, geo, _, _ = crusher.build(conf)
     k = sim.wall_index("mantle")
     sim.engine.walls.set_gyration(k, t_start=0.0)
     w_ecc = 300 * crusher.RPM

@@ -291,7 +291,6 @@ class CrusherOutputConfig:
     every_s: float = spec(0.01, "s", lo=0, lo_open=True, doc="time between time-series rows")
     sieves_mm: typing.Tuple[float, ...] = spec(SQRT2_SIEVES_MM, "mm", lo=0, lo_open=True,
                                                doc="sieve series for the PSD (increasing)")
-    snapshots: bool = spec(False, doc="write VTK particle snapshots every every_s")
 
     def validate(self, where):
         if list(self.sieves_mm) != sorted(set(self.sieves_mm)) or not self.sieves_mm:

@@ -67,7 +67,8 @@ class Simulation:
                  gravity=(0.0, 0.0, -9.81), dt=None, dt_safety=0.2, skin_ratio=0.2,
                  kernel_mode="auto", rotation=True, capacity=256, pair_capacity=None,
                  chunk_steps=2000, breakage=engine_pool.NO_BREAKAGE, local_damping=False):
-        runtime.init() if not runtime.active() else None
+        if not runtime.active():
+            runtime.init()
         if kernel_mode not in ("auto", "serial", "parallel"):
             raise ValueError(f"kernel_mode must be auto, serial or parallel, got {kernel_mode!r}")
         if not 0 < dt_safety <= 1:
@@ -155,11 +156,12 @@ class Simulation:
         new["inertia"] = 0.4 * new["mass"] * radius ** 2
         new["kn_wall"], new["ks_wall"] = new["kn"], new["ks"]
         self._next_ident += k
-        merged = {name: np.concatenate([old[name], np.broadcast_to(new[name], old[name].shape[:0] +
-                                                                   (k,) + old[name].shape[1:])])
-                  if name in new else np.concatenate([old[name], np.zeros((k,) + old[name].shape[1:],
-                                                                          old[name].dtype)])
-                  for name in old}
+
+        def column(name):
+            shape = (k,) + old[name].shape[1:]
+            extra = new[name] if name in new else np.zeros(shape, old[name].dtype)
+            return np.concatenate([old[name], np.broadcast_to(extra, shape)])
+        merged = {name: column(name) for name in old}
         total = len(merged["x"])
         if total > self.engine.capacity:
             self._grow(capacity=max(total, 2 * self.engine.capacity))

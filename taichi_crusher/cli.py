@@ -32,14 +32,15 @@ def _run(args):
 
 
 def _geometry(args):
+    from . import config as cfg
     from . import geometry
+    values = dict(feed_opening_mm=args.F, css_mm=args.css, throw_mm=args.throw,
+                  bite_angle_deg=args.bite_angle, cone_angle_deg=args.cone_angle,
+                  eccentric_angle_deg=args.eccentric_angle, parallel_length_mm=args.parallel_length,
+                  mantle_bottom_diameter_mm=args.mantle_bottom_diameter,
+                  eccentric_offset=args.eccentric_offset)
     try:
-        params = geometry.CrusherParams.from_mm_deg(
-            F=args.F, css=args.css, throw=args.throw, bite_angle=args.bite_angle,
-            cone_angle=args.cone_angle, eccentric_angle=args.eccentric_angle,
-            parallel_length=args.parallel_length, mantle_bottom_diameter=args.mantle_bottom_diameter,
-            eccentric_offset=args.eccentric_offset)
-        geo = geometry.build_geometry(params)
+        geo = geometry.build_geometry(cfg.build(cfg.GeometryConfig, values, "geometry").params())
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

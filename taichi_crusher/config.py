@@ -254,6 +254,16 @@ class GeometryConfig:
     eccentric_offset: str = spec("s", choices=("s", "s/2"),
                                  doc="offset of the mantle bottom centre: s (Table 2) or s/2 (text)")
 
+    def params(self):
+        """The geometry module's CrusherParams (SI) for these values."""
+        from .geometry import CrusherParams
+        return CrusherParams.from_mm_deg(
+            F=self.feed_opening_mm, css=self.css_mm, throw=self.throw_mm,
+            bite_angle=self.bite_angle_deg, cone_angle=self.cone_angle_deg,
+            eccentric_angle=self.eccentric_angle_deg, parallel_length=self.parallel_length_mm,
+            mantle_bottom_diameter=self.mantle_bottom_diameter_mm,
+            eccentric_offset=self.eccentric_offset)
+
     def validate(self, where):
         if not self.css_mm < self.feed_opening_mm:
             raise ConfigError(f"{_join(where, 'css_mm')} = {self.css_mm} mm is out of range: "

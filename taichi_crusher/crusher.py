@@ -45,12 +45,7 @@ def build(conf: cfg.CrusherConfig):
     """(Simulation, CrusherGeometry, feed diameters, Breaker or None) for a config; nothing runs."""
     n = conf.numerics
     runtime.init(n.arch, n.precision, n.threads)
-    g = conf.geometry
-    params = geometry.CrusherParams.from_mm_deg(
-        F=g.feed_opening_mm, css=g.css_mm, throw=g.throw_mm, bite_angle=g.bite_angle_deg,
-        cone_angle=g.cone_angle_deg, eccentric_angle=g.eccentric_angle_deg,
-        parallel_length=g.parallel_length_mm, mantle_bottom_diameter=g.mantle_bottom_diameter_mm,
-        eccentric_offset=g.eccentric_offset)
+    params = conf.geometry.params()
     geo = geometry.build_geometry(params)
     w_ecc = conf.motion.speed_rpm * RPM
     w_spin = geometry.spin_rate(conf.motion.spin, params, w_ecc, conf.motion.spin_rpm * RPM)

@@ -22,3 +22,12 @@ def test_settle_run_writes_tables(tmp_path):
     assert (balls["diameter_m"].between(0.014, 0.028)).all()
     resolved = yaml.safe_load((out / "config_resolved.yaml").read_text())
     assert resolved["feed"]["n"] == 12
+
+
+def test_geometry_command(capsys):
+    """`taichi-crusher geometry` prints Table 2 and the measured CSS; bad input -> exit 2."""
+    assert cli.main(["geometry", "--css", "18", "--bite-angle", "22"]) == 0
+    out = capsys.readouterr().out
+    assert "CSS measured           18.000" in out and "OSS measured" in out
+    assert cli.main(["geometry", "--css", "60"]) == 2
+    assert "geometry.css_mm = 60.0 mm is out of range" in capsys.readouterr().err

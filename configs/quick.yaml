@@ -27,6 +27,8 @@ contact:
   damping_ratio: 0.11
   friction: 0.37
   wall_friction: 0.37
+breakage:
+  enabled: false     # breakage in the full crusher run is still being made robust (issue 4)
 numerics:
   dt_safety: 0.2
 settle:

@@ -17,7 +17,7 @@ Step (velocity Verlet, Allen & Tildesley 1987, as in most DEM codes):
 4. kick: v += dt/2 F/m, w += dt/2 T/I.
 
 The step is one ``ti.func`` made of top-level loops. Called at the top level of
-a kernel (``advance_parallel``) each loop is a parallel task; called inside a
+a kernel (the three kernels behind ``advance_parallel``) each loop is a parallel task; called inside a
 serialised loop over steps (``advance_serial``) it runs many steps in one
 launch on one thread, which wins for small scenes where launch overhead
 (tens of microseconds) exceeds a whole step. Serial runs are bitwise
@@ -43,6 +43,9 @@ from .walls import WallSet
 OK, PAIR_OVERFLOW, OUT_OF_DOMAIN, NON_FINITE, ESCAPED = 0, 1, 2, 3, 4
 STEP, PRIME, COMPLETE = 0, 1, 2   # cycle modes
 NO_BREAKAGE, Q_CRITERION, FORCE_CRITERION = 0, 1, 2   # breakage criteria (compiled in)
+#: 0-d fields a grown engine takes over (the list state is rebuilt, not copied)
+CARRIED_SCALARS = ("n_alloc", "time", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
+                   "rebuilds", "exit_z", "exit_r2", "exited", "check_breakage")
 MAX_CELLS_PER_BALL, MIN_CELL_CAP = 64, 1 << 18   # grid size cap (cells per ball slot, floor)
 STATUS_TEXT = {OK: "ok", PAIR_OVERFLOW: "neighbour pair capacity exceeded",
                OUT_OF_DOMAIN: "ball left the simulation domain",
@@ -589,22 +592,13 @@ class Engine:
         rows = np.repeat(np.arange(n), np.diff(start))
         return np.column_stack([rows, nbj])
 
-    def scalars(self):
-        return {name: getattr(self, name)[None] for name in
-                ("n_alloc", "time", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
-                 "need_rebuild", "rebuilds", "parity", "exit_z", "exit_r2", "exited",
-                 "check_breakage")} | \
-            {"gravity": self.gravity[None].to_numpy()}
-
     def copy_from(self, other):
         """Copy balls, scalars, wall state and contact history from ``other``."""
         n = int(other.n_alloc[None])
         self.p.from_numpy(other.p.to_numpy(n))
-        s = other.scalars()
-        for name in ("n_alloc", "time", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
-                     "rebuilds", "exit_z", "exit_r2", "exited", "check_breakage"):
-            getattr(self, name)[None] = s[name]
-        self.gravity[None] = s["gravity"].tolist()
+        for name in CARRIED_SCALARS:
+            getattr(self, name)[None] = getattr(other, name)[None]
+        self.gravity[None] = other.gravity[None].to_numpy().tolist()
         for name in ("active", "force", "torque", "power", "gyration"):
             getattr(self.walls, name).copy_from(getattr(other.walls, name))
         real = to_numpy_type(self.wall_fs.dtype)

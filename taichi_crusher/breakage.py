@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+RELAXATIONS = ("freeze", "decay", "none")
 TRIPLE_FRACTIONS = (0.6, 0.3, 0.1)
 EQUAL_FRACTIONS = (0.5, 0.5)
 PLATEN_Q_FACTOR = 2.0 * math.sqrt(2.0) / math.pi      # q = 0.9003 F / d^2
@@ -90,24 +91,34 @@ class Breaker:
     """Replaces balls that reached their strength by fragments; logs every event.
 
     kind: 'triple' or 'equal'; strengths: sigma0_ref (Pa), d0 (m), b, m, d_min (m);
-    relaxation: 'freeze' or 'none'; rng: numpy Generator (strengths, axes).
+    relaxation: 'freeze' (the paper's freeze state, relax.freeze), 'decay' (the
+    siblings' initial overlaps fade linearly to zero at ``decay_speed`` m/s, so an
+    event's largest sibling overlap d0 takes d0 / decay_speed; needs a Simulation
+    built with sibling_decay=True) or 'none'. Siblings must move apart by d0 ~ R
+    in that time, so 'decay' injects kinetic energy of order 1/2 m decay_speed^2
+    per fragment: keep decay_speed below the flow's own speeds.
+    rng: numpy Generator (strengths, axes).
     """
 
     def __init__(self, kind="triple", sigma0_ref=18.2e6, d0=0.028, b=-1.1, m=2.65, d_min=0.004,
-                 relaxation="freeze", rng=None, freeze_tolerance=0.01, freeze_max_cycles=5000):
+                 relaxation="freeze", rng=None, freeze_tolerance=0.01, freeze_max_cycles=5000,
+                 decay_speed=0.1):
         if kind not in ("triple", "equal"):
             raise ValueError(f"breakage.split must be triple or equal, got {kind!r}")
-        if relaxation not in ("freeze", "none"):
-            raise ValueError(f"breakage.relaxation must be freeze or none, got {relaxation!r}")
+        if relaxation not in RELAXATIONS:
+            raise ValueError(f"breakage.relaxation must be one of {RELAXATIONS}, "
+                             f"got {relaxation!r}")
         self.kind = kind
         self.params = dict(sigma0_ref=sigma0_ref, d0=d0, b=b, m=m, d_min=d_min)
         self.relaxation = relaxation
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.freeze_tolerance = freeze_tolerance
         self.freeze_max_cycles = freeze_max_cycles
+        self.decay_speed = float(decay_speed)
         self.events = []
         self.freeze_cycles = 0
         self.freezes = 0
+        self.freezes_capped = 0      # freezes that ended at the cycle cap, overlaps unrelaxed
         self.next_ident = None
 
     def strengths(self, diameters):
@@ -118,7 +129,8 @@ class Breaker:
         e = sim.engine
         data = e.p.to_numpy(sim.n)
         stress = e.stress_sum.to_numpy()[slots]
-        new = {k: [] for k in ("x", "radius", "mass", "v", "w", "generation")}
+        new = {k: [] for k in ("x", "radius", "mass", "v", "w", "generation", "family",
+                               "s_birth")}
         parents = []
         for slot, S in zip(slots, stress):
             r = float(data["radius"][slot])
@@ -132,6 +144,8 @@ class Breaker:
             new["v"].append(np.repeat(data["v"][slot][None], k, 0))
             new["w"].append(np.repeat(data["w"][slot][None], k, 0))
             new["generation"].append(np.full(k, data["generation"][slot] + 1))
+            new["family"].append(np.full(k, data["ident"][slot] + 1))
+            new["s_birth"].append((centres - data["x"][slot]) @ n3)
             parents.append(dict(time_s=sim.time, parent_id=int(data["ident"][slot]),
                                 diameter_mm=2e3 * r, q_pa=float(octahedral_shear(sigma)),
                                 strength_pa=float(data["strength"][slot]),
@@ -140,9 +154,21 @@ class Breaker:
                                 generation=int(data["generation"][slot])))
         arrays = {k: np.concatenate(v) for k, v in new.items()}
         sim.deactivate(slots)
+        extra = dict(family=arrays["family"], s_birth=arrays["s_birth"],
+                     birth_time=np.full(len(arrays["mass"]), sim.time),
+                     relax_until=np.full(len(arrays["mass"]), sim.time))
+        if self.relaxation == "decay":
+            start = 0
+            for ev in parents:
+                k = ev["n_fragments"]
+                r, s_ = arrays["radius"][start:start + k], arrays["s_birth"][start:start + k]
+                d0 = r[:, None] + r[None, :] - np.abs(s_[:, None] - s_[None, :])
+                np.fill_diagonal(d0, 0.0)
+                extra["relax_until"][start:start + k] += max(d0.max(), 0.0) / self.decay_speed
+                start += k
         fresh = sim.add_balls(arrays["x"], arrays["radius"], v=arrays["v"], w=arrays["w"],
                               mass=arrays["mass"], generation=arrays["generation"],
-                              strength=self.strengths(2 * arrays["radius"]))
+                              strength=self.strengths(2 * arrays["radius"]), extra=extra)
         idents = sim.engine.p.to_numpy(sim.n)["ident"][fresh]
         start = 0
         for ev in parents:
@@ -151,12 +177,14 @@ class Breaker:
             ev["fragment_diameters_mm"] = " ".join(f"{2e3 * v:.4f}"
                                                    for v in arrays["radius"][start:start + k])
             start += k
-        cycles = 0
+        cycles, residual = 0, np.nan
         if self.relaxation == "freeze":
             from .relax import freeze
-            cycles = freeze(sim, fresh, self.freeze_tolerance, self.freeze_max_cycles)
+            cycles, residual = freeze(sim, fresh, self.freeze_tolerance, self.freeze_max_cycles)
             self.freeze_cycles += cycles
             self.freezes += 1
+            self.freezes_capped += residual > self.freeze_tolerance
         for ev in parents:
             ev["freeze_cycles"] = cycles
+            ev["freeze_residual"] = residual
         self.events.extend(parents)

@@ -33,12 +33,12 @@ import pandas as pd
 from . import config as cfg
 from . import breakage, feed, geometry, io, runtime, walls
 from .engine import FORCE_CRITERION, NO_BREAKAGE, Q_CRITERION
-from .simulation import Contact, Material, Simulation
+from .simulation import Contact, Material, Simulation, SimulationError
 
 RPM = 2.0 * math.pi / 60.0
 EVENT_COLUMNS = ["time_s", "parent_id", "diameter_mm", "q_pa", "strength_pa", "x_m", "y_m", "z_m",
                  "n_fragments", "generation", "fragment_ids", "fragment_diameters_mm",
-                 "freeze_cycles"]
+                 "freeze_cycles", "freeze_residual"]
 
 
 def build(conf: cfg.CrusherConfig):
@@ -85,7 +85,8 @@ def build(conf: cfg.CrusherConfig):
         capacity=conf.feed.n,
         breakage=NO_BREAKAGE if not bc.enabled else
         (Q_CRITERION if bc.criterion == "q" else FORCE_CRITERION),
-        local_damping=bc.enabled and bc.relaxation == "freeze")
+        local_damping=bc.enabled and bc.relaxation == "freeze",
+        sibling_decay=bc.enabled and bc.relaxation == "decay")
     breaker = None
     strength = None
     if bc.enabled:
@@ -93,7 +94,8 @@ def build(conf: cfg.CrusherConfig):
             kind=bc.split, sigma0_ref=bc.sigma0_ref_mpa * 1e6, d0=bc.d0_mm * 1e-3,
             b=bc.size_exponent_b, m=bc.weibull_modulus, d_min=bc.d_min_mm * 1e-3,
             relaxation=bc.relaxation, rng=np.random.default_rng(bc.seed),
-            freeze_tolerance=bc.freeze_tolerance, freeze_max_cycles=bc.freeze_max_cycles)
+            freeze_tolerance=bc.freeze_tolerance, freeze_max_cycles=bc.freeze_max_cycles,
+            decay_speed=bc.decay_speed_m_s)
         strength = breaker.strengths(d)
     sim.add_balls(x, d / 2, strength=strength)
     sim.engine.exit_z[None] = geo.exit_z
@@ -178,20 +180,27 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
 
     record()
     t_end = settled_at + conf.stop.time_s
-    while True:
-        sim.run(duration=min(conf.output.every_s, t_end - sim.time), on_breakage=breaker)
-        left = record()
-        events = len(breaker.events) if breaker else 0
-        progress(f"t = {sim.time:.3f} s  exited {len(product)} balls  in chamber {left}  "
-                 f"breakage events {events}")
-        if left == 0:
-            stop = "all feed exited"
-            break
-        if sim.time - last_exit >= conf.stop.stall_s:
-            stop = "choked chamber"
-            break
-        if sim.time >= t_end - 1e-12:
-            break
+    failure = None
+    try:
+        while True:
+            sim.run(duration=min(conf.output.every_s, t_end - sim.time), on_breakage=breaker)
+            left = record()
+            events = len(breaker.events) if breaker else 0
+            progress(f"t = {sim.time:.3f} s  exited {len(product)} balls  in chamber {left}  "
+                     f"breakage events {events}")
+            if left == 0:
+                stop = "all feed exited"
+                break
+            if sim.time - last_exit >= conf.stop.stall_s:
+                stop = "choked chamber"
+                break
+            if sim.time >= t_end - 1e-12:
+                break
+    except SimulationError as exc:
+        # keep what the run produced up to the failure (the tables say so), then raise
+        failure = exc
+        stop = f"error: {exc}"
+        collect()
 
     b = sim.balls()
     retained = pd.DataFrame(dict(id=b["ident"], diameter_mm=2e3 * b["radius"], mass_kg=b["mass"],
@@ -226,6 +235,7 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
         breakage_events=len(breaker.events) if breaker else 0,
         freezes=breaker.freezes if breaker else 0,
         freeze_cycles=breaker.freeze_cycles if breaker else 0,
+        freezes_capped=breaker.freezes_capped if breaker else 0,
         final_balls=len(retained),
         steps=sim.steps, dt_s=sim.dt, wall_time_s=wallclock.time() - started,
         css_measured_mm=geo.css_measured * 1e3, oss_measured_mm=geo.oss_measured * 1e3)
@@ -238,4 +248,6 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
                  f"{out_dir}/events.csv")
     io.write_yaml(cfg.to_dict(conf), f"{out_dir}/config_resolved.yaml",
                   header="resolved configuration of this run (rerun with taichi-crusher run)")
+    if failure is not None:
+        raise failure
     return summary

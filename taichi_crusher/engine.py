@@ -60,11 +60,12 @@ class Engine:
     capacity: ball slots; pair_capacity: neighbour pairs; walls: list of wall
     specs; domain_lo/hi: box (m) that every ball centre must stay in;
     cell_size: grid cell edge (>= 2 max radius + skin, m); skin: Verlet skin (m);
-    rotation, local_damping: structural switches compiled in or out.
+    rotation, local_damping, breakage, sibling_decay: structural switches
+    compiled in or out (sibling_decay: the 'decay' relaxation, see pair_overlap).
     """
 
     def __init__(self, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                 rotation=True, local_damping=False, breakage=NO_BREAKAGE):
+                 rotation=True, local_damping=False, breakage=NO_BREAKAGE, sibling_decay=False):
         self.capacity = int(capacity)
         self.pair_capacity = int(pair_capacity)
         self.wall_specs = list(walls)
@@ -80,6 +81,7 @@ class Engine:
         self.rotation = bool(rotation)
         self.local_damping = bool(local_damping)
         self.breakage = int(breakage)
+        self.sibling_decay = bool(sibling_decay)
         dims = np.maximum(np.ceil((np.subtract(self.domain_hi, self.domain_lo)) / self.cell_size), 1).astype(int)
         self.dims = tuple(int(d) for d in dims)
         self.n_cells = int(np.prod(dims))
@@ -318,6 +320,26 @@ class Engine:
             self.max_force[i] = fmax
 
     @ti.func
+    def pair_overlap(self, i, j, rsum, dist):
+        """Overlap of balls i, j that their contact law sees.
+
+        With ``sibling_decay`` (relaxation 'decay', physics.md §4): fragments of
+        one parent (same ``family``) born with overlap d0 = r_i + r_j - |s_i - s_j|
+        (s: offset along the split axis at birth) see delta - d0 (t1 - t)/(t1 - t0)
+        until their relax_until t1, so the initial overlap fades linearly to zero
+        and its strain energy is never stored at once.
+        """
+        delta = rsum - dist
+        if ti.static(self.sibling_decay):
+            fam = self.p.family[i]
+            t = self.time[None]
+            t1 = self.p.relax_until[i]
+            if fam != 0 and fam == self.p.family[j] and t < t1:
+                d0 = rsum - ti.abs(self.p.s_birth[i] - self.p.s_birth[j])
+                delta -= ti.max(d0, 0.0) * (t1 - t) / (t1 - self.p.birth_time[i])
+        return delta
+
+    @ti.func
     def pair_forces(self, i, dt_inc):
         """Contacts of the pairs (i, j > i) in row i: adds to both balls."""
         cur = self.parity[None]
@@ -334,10 +356,10 @@ class Engine:
             dist2 = d.norm_sqr()
             rsum = ri + self.p.radius[j]
             fs_new = ti.Vector([0.0, 0.0, 0.0])
-            if self.p.active[j] and dist2 < rsum * rsum:
-                dist = ti.sqrt(dist2)
+            dist = ti.sqrt(dist2)
+            delta = self.pair_overlap(i, j, rsum, dist)
+            if self.p.active[j] and dist2 < rsum * rsum and delta > 0.0:
                 nrm = d / dist
-                delta = rsum - dist
                 xc = xi + (ri - 0.5 * delta) * nrm
                 vi = self.p.v[i] + self.p.w[i].cross(xc - xi)
                 vj = self.p.v[j] + self.p.w[j].cross(xc - self.p.x[j])
@@ -511,10 +533,11 @@ class Engine:
                     j = self.nb_j[cur, kk]
                     rsum = ri + self.p.radius[j]
                     dist = (self.p.x[j] - xi).norm()
-                    if self.p.active[j] and dist < rsum:
+                    delta = self.pair_overlap(i, j, rsum, dist)
+                    if self.p.active[j] and dist < rsum and delta > 0.0:
                         kn = series(self.p.kn[i], self.p.kn[j])
                         ks = series(self.p.ks[i], self.p.ks[j])
-                        ep += 0.5 * kn * (rsum - dist) ** 2 + 0.5 * self.nb_fs[cur, kk].norm_sqr() / ks
+                        ep += 0.5 * kn * delta ** 2 + 0.5 * self.nb_fs[cur, kk].norm_sqr() / ks
                 for k in range(self.n_walls):
                     if self.walls.active[k]:
                         hit, nrm, dist, wp = self.walls.closest(k, xi, ri, time)
@@ -535,6 +558,24 @@ class Engine:
                           frame[1, 2], frame[2, 0], frame[2, 1], frame[2, 2], v[0], v[1], v[2]])
 
     @ti.kernel
+    def max_fresh_overlap(self, birth: float) -> float:
+        """Largest overlap / smaller radius over the listed pairs that involve a
+        fragment born at time ``birth`` (family != 0, birth_time == birth)."""
+        worst = 0.0
+        cur = self.parity[None]
+        for i in range(self.n_alloc[None]):
+            if self.p.active[i]:
+                fi = self.p.family[i] != 0 and self.p.birth_time[i] == birth
+                for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
+                    j = self.nb_j[cur, kk]
+                    fj = self.p.family[j] != 0 and self.p.birth_time[j] == birth
+                    if self.p.active[j] and (fi or fj):
+                        rsum = self.p.radius[i] + self.p.radius[j]
+                        delta = rsum - (self.p.x[j] - self.p.x[i]).norm()
+                        ti.atomic_max(worst, delta / ti.min(self.p.radius[i], self.p.radius[j]))
+        return worst
+
+    @ti.kernel
     def contact_count(self) -> ti.i32:
         """Ball-ball contacts (overlap > 0) in the current list."""
         total = 0
@@ -551,11 +592,12 @@ class Engine:
     # ------------------------------------------------------------------ reuse
     @staticmethod
     def key(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin, rotation=True,
-            local_damping=False, breakage=NO_BREAKAGE):
+            local_damping=False, breakage=NO_BREAKAGE, sibling_decay=False):
         """Everything the compiled kernels depend on: equal keys can share an engine."""
         return (int(capacity), int(pair_capacity), WallSet.shape_of(walls),
                 tuple(map(float, domain_lo)), tuple(map(float, domain_hi)), float(cell_size),
-                float(skin), bool(rotation), bool(local_damping), int(breakage))
+                float(skin), bool(rotation), bool(local_damping), int(breakage),
+                bool(sibling_decay))
 
     @ti.kernel
     def _clear_lists(self):
@@ -628,7 +670,7 @@ _POOL = {}
 
 
 def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-            rotation=True, local_damping=False, breakage=NO_BREAKAGE):
+            rotation=True, local_damping=False, breakage=NO_BREAKAGE, sibling_decay=False):
     """An engine for ``owner``: a free pooled one with the same key (reset), or a new one.
 
     Compiling the step kernel for a new engine takes seconds (its fields are new),
@@ -636,7 +678,7 @@ def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_si
     later scenes of the same shape (test suites, sweep cases in one process).
     """
     key = Engine.key(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                     rotation, local_damping, breakage)
+                     rotation, local_damping, breakage, sibling_decay)
     for engine, ref in _POOL.get(key, []):
         if ref() is None:
             engine.reset(walls)
@@ -644,6 +686,6 @@ def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_si
                          [(engine, weakref.ref(owner))]
             return engine
     engine = Engine(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                    rotation, local_damping, breakage)
+                    rotation, local_damping, breakage, sibling_decay)
     _POOL.setdefault(key, []).append((engine, weakref.ref(owner)))
     return engine

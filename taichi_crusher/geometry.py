@@ -350,7 +350,11 @@ class WallProfile:
 
     ``moving``: the gyrating mantle (origin/axis given at t = 0; later poses from
     :meth:`CrusherGeometry.mantle_pose`). ``deletable``: wall 2, removed once the
-    feed has settled. ``revolution_kwargs()`` feeds ``walls.Revolution(**kw)``.
+    feed has settled. ``side``: where the chamber lies seen along the profile
+    (+1 left, -1 right, 0 both; ``walls.Revolution.side``): the mantle's profile
+    runs bottom to apex with the chamber on its right, the concave's runs
+    bottom to top with the chamber on its left. ``revolution_kwargs()`` feeds
+    ``walls.Revolution(**kw)``.
     """
     name: str
     profile: Tuple[Tuple[float, float], ...]
@@ -358,10 +362,11 @@ class WallProfile:
     axis: Tuple[float, float, float]
     moving: bool = False
     deletable: bool = False
+    side: int = 0
 
     def revolution_kwargs(self):
         return dict(name=self.name, profile=[tuple(p) for p in self.profile],
-                    origin=tuple(self.origin), axis=tuple(self.axis))
+                    origin=tuple(self.origin), axis=tuple(self.axis), side=self.side)
 
 
 @dataclass(frozen=True, eq=False)
@@ -792,18 +797,18 @@ def revolution_walls(geometry, phase=0.0, merge_bin=True):
     out = []
     if g.cap_angle > g.params.cone_angle + 1e-12:
         body = g.mantle_frustum if g.mantle_bottom is None else np.vstack([g.mantle_bottom[:1], g.mantle_frustum])
-        out.append(WallProfile("mantle", tup(body), C, a, moving=True))
-        out.append(WallProfile("mantle_cap", tup(g.mantle_cap), C, a, moving=True))
+        out.append(WallProfile("mantle", tup(body), C, a, moving=True, side=-1))
+        out.append(WallProfile("mantle_cap", tup(g.mantle_cap), C, a, moving=True, side=-1))
     else:
-        out.append(WallProfile("mantle", tup(g.mantle_profile), C, a, moving=True))
+        out.append(WallProfile("mantle", tup(g.mantle_profile), C, a, moving=True, side=-1))
     zaxis = (0.0, 0.0, 1.0)
     top = (0.0, 0.0, float(g.z_top))
     if merge_bin:
         prof = np.vstack([g.concave_profile, [[g.bin_radius, g.z_top + g.bin_height]]])
-        out.append(WallProfile("concave", tup(prof), (0.0, 0.0, 0.0), zaxis))
+        out.append(WallProfile("concave", tup(prof), (0.0, 0.0, 0.0), zaxis, side=1))
     else:
-        out.append(WallProfile("concave", tup(g.concave_profile), (0.0, 0.0, 0.0), zaxis))
-        out.append(WallProfile("bin", tup(g.bin_profile), top, zaxis))
+        out.append(WallProfile("concave", tup(g.concave_profile), (0.0, 0.0, 0.0), zaxis, side=1))
+        out.append(WallProfile("bin", tup(g.bin_profile), top, zaxis, side=1))
     out.append(WallProfile("wall2", tup(g.wall2_profile), top, zaxis, deletable=True))
     return out
 

@@ -2,7 +2,7 @@
 
 ``freeze``: the paper's freeze state. Velocities are recorded and zeroed,
 walls stop, gravity is off, every ball's density becomes 3e9 kg/m^3, the new
-fragments get kn = ks = 1e3 N/m, viscous damping is replaced by local damping
+fragments get kn = ks = 1e3 N/m (against balls and walls), viscous damping is replaced by local damping
 0.9, and the system cycles (with the dt those masses and stiffnesses allow;
 simulated time does not advance) until the largest overlap of a new fragment
 is below ``tolerance`` x its radius, or ``max_cycles`` pass. Then densities,
@@ -47,7 +47,8 @@ def fresh_overlaps(sim, fresh):
 
 
 def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2):
-    """Run the freeze state for the new fragments in slots ``fresh``; returns cycles."""
+    """Run the freeze state for the new fragments in slots ``fresh`` (all born at
+    the current time); returns (cycles, largest overlap / radius left)."""
     e = sim.engine
     saved = e.p.to_numpy(sim.n)
     scalars = dict(time=sim.time, steps=int(e.steps_done[None]), dt=float(e.dt[None]),
@@ -57,8 +58,8 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2)
     volume = 4.0 / 3.0 * math.pi * frozen["radius"] ** 3
     frozen["mass"] = FREEZE_DENSITY * volume
     frozen["inertia"] = 0.4 * frozen["mass"] * frozen["radius"] ** 2
-    frozen["kn"][fresh] = FREEZE_STIFFNESS
-    frozen["ks"][fresh] = FREEZE_STIFFNESS
+    for name in ("kn", "ks", "kn_wall", "ks_wall"):
+        frozen[name][fresh] = FREEZE_STIFFNESS
     frozen["v"][:] = 0.0
     frozen["w"][:] = 0.0
     e.p.from_numpy(frozen)
@@ -72,28 +73,35 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2)
     act = frozen["active"] == 1
     stiffest = np.maximum.reduce([frozen[k] for k in ("kn", "ks", "kn_wall", "ks_wall")])
     e.dt[None] = dt_safety * float(np.min(np.sqrt(frozen["mass"][act] / stiffest[act])))
-    sim._primed = False          # a pair overflow in prime() grows the engine and re-primes
-    e.prime()
-    sim._check()
-    cycles = 0
-    while cycles < max_cycles and fresh_overlaps(sim, fresh) > tolerance:
-        e = sim.engine           # may have grown
-        e.advance_serial(chunk, 0) if sim.serial() else e.advance_parallel(chunk)
+    cycles, residual = 0, float("nan")
+    try:
+        sim._primed = False          # a pair overflow in prime() grows the engine and re-primes
+        e.prime()
         sim._check()
-        cycles += chunk
-    # restore: positions stay relaxed, everything else as before
-    e = sim.engine
-    relaxed = e.p.to_numpy(sim.n)
-    for name in ("mass", "inertia", "kn", "ks", "v", "w"):
-        relaxed[name] = saved[name]
-    e.p.from_numpy(relaxed)
-    e.walls.frozen[None] = 0
-    e.time[None] = scalars["time"]
-    e.steps_done[None] = scalars["steps"]
-    e.gravity[None] = scalars["gravity"].tolist()
-    e.beta_n[None] = scalars["beta_n"]
-    e.beta_s[None] = scalars["beta_s"]
-    e.alpha[None] = scalars["alpha"]
-    e.check_breakage[None] = 1
-    sim._primed = False
-    return cycles
+        cycles = 0
+        birth = float(saved["birth_time"][fresh[0]])
+        residual = sim.engine.max_fresh_overlap(birth)
+        while cycles < max_cycles and residual > tolerance:
+            e = sim.engine           # may have grown
+            e.advance_serial(chunk, 0) if sim.serial() else e.advance_parallel(chunk)
+            sim._check()
+            cycles += chunk
+            residual = sim.engine.max_fresh_overlap(birth)
+    finally:
+        # restore (also when a check fails mid-freeze, so the tables stay true):
+        # positions stay relaxed, everything else as before
+        e = sim.engine
+        relaxed = e.p.to_numpy(sim.n)
+        for name in ("mass", "inertia", "kn", "ks", "kn_wall", "ks_wall", "v", "w"):
+            relaxed[name] = saved[name]
+        e.p.from_numpy(relaxed)
+        e.walls.frozen[None] = 0
+        e.time[None] = scalars["time"]
+        e.steps_done[None] = scalars["steps"]
+        e.gravity[None] = scalars["gravity"].tolist()
+        e.beta_n[None] = scalars["beta_n"]
+        e.beta_s[None] = scalars["beta_s"]
+        e.alpha[None] = scalars["alpha"]
+        e.check_breakage[None] = 1
+        sim._primed = False
+    return cycles, residual

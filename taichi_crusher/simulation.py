@@ -66,7 +66,8 @@ class Simulation:
     def __init__(self, domain, walls=(), max_radius=0.014, material=Material(), contact=Contact(),
                  gravity=(0.0, 0.0, -9.81), dt=None, dt_safety=0.2, skin_ratio=0.2,
                  kernel_mode="auto", rotation=True, capacity=256, pair_capacity=None,
-                 chunk_steps=2000, breakage=engine_pool.NO_BREAKAGE, local_damping=False):
+                 chunk_steps=2000, breakage=engine_pool.NO_BREAKAGE, local_damping=False,
+                 sibling_decay=False):
         if not runtime.active():
             runtime.init()
         if kernel_mode not in ("auto", "serial", "parallel"):
@@ -92,7 +93,7 @@ class Simulation:
                                           hi, cell_size=2.0 * max_radius + skin, skin=skin,
                                           rotation=rotation,
                                           local_damping=local_damping or contact.local_damping > 0,
-                                          breakage=breakage)
+                                          breakage=breakage, sibling_decay=sibling_decay)
         e = self.engine
         e.gravity[None] = list(map(float, gravity))
         e.beta_n[None] = contact.damping_ratio
@@ -122,11 +123,12 @@ class Simulation:
         return float(self.engine.dt[None])
 
     def add_balls(self, x, radius, v=None, w=None, material=None, strength=None, mass=None,
-                  generation=None):
+                  generation=None, extra=None):
         """Append balls (centres x (n, 3) m, radii (n,) m, optional velocities).
 
         mass: given masses (kg; default density x volume), so that fragments carry
-        exactly their share of the parent's mass. Returns the new slots.
+        exactly their share of the parent's mass. extra: further per-ball columns
+        of the store by name (e.g. family, s_birth). Returns the new slots.
         """
         x = np.atleast_2d(np.asarray(x, float))
         radius = np.broadcast_to(np.asarray(radius, float), (len(x),)).copy()
@@ -153,6 +155,10 @@ class Simulation:
             "active": np.ones(k, np.int32),
             "ident": np.arange(self._next_ident, self._next_ident + k, dtype=np.int32),
         }
+        for name, values in (extra or {}).items():
+            if name not in old or name in new:
+                raise ValueError(f"add_balls: {name!r} is not an extra particle column")
+            new[name] = np.asarray(values).reshape((k,) + old[name].shape[1:])
         new["inertia"] = 0.4 * new["mass"] * radius ** 2
         new["kn_wall"], new["ks_wall"] = new["kn"], new["ks"]
         self._next_ident += k
@@ -275,7 +281,8 @@ class Simulation:
         self.engine = engine_pool.acquire(
             self, e.capacity if capacity is None else capacity,
             e.pair_capacity if pair_capacity is None else pair_capacity, e.wall_specs,
-            e.domain_lo, e.domain_hi, e.cell_size, e.skin, e.rotation, e.local_damping, e.breakage)
+            e.domain_lo, e.domain_hi, e.cell_size, e.skin, e.rotation, e.local_damping, e.breakage,
+            e.sibling_decay)
         self.engine.copy_from(old)
 
     def _check(self):

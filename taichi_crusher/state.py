@@ -12,8 +12,9 @@ from taichi.lang.util import to_numpy_type
 
 #: Per-ball arrays by kind (each a field of the same name).
 VECTORS = ("x", "v", "w", "f", "t", "x_build")
-SCALARS = ("radius", "mass", "inertia", "kn", "ks", "kn_wall", "ks_wall", "strength", "exit_time")
-INTEGERS = ("generation", "active", "ident")
+SCALARS = ("radius", "mass", "inertia", "kn", "ks", "kn_wall", "ks_wall", "strength", "exit_time",
+           "s_birth", "birth_time", "relax_until")
+INTEGERS = ("generation", "active", "ident", "family")
 
 @ti.data_oriented
 class ParticleStore:
@@ -40,6 +41,12 @@ class ParticleStore:
         self.generation = ti.field(ti.i32, c)          # 0 feed, +1 per split
         self.active = ti.field(ti.i32, c)
         self.ident = ti.field(ti.i32, c)               # stable id for logs and output
+        # fragments (relaxation 'decay'): parent ident + 1 (0: none), offset along the
+        # split axis at birth (m), birth time and end of the overlap decay (s)
+        self.family = ti.field(ti.i32, c)
+        self.s_birth = ti.field(float, c)
+        self.birth_time = ti.field(float, c)
+        self.relax_until = ti.field(float, c)
         self.n = 0                                     # allocated slots (host side)
 
     def to_numpy(self, n=None):

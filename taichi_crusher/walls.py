@@ -10,9 +10,15 @@ meridional plane (segment ends give edge contacts); the contact normal joins c
 to that point. One contact per ball and wall: keep concave corners of a single
 profile wider than the balls, or split them into two walls.
 
-Revolution walls are two-sided. A plane is one-sided: a half space whose
-``normal`` points into the domain, so a ball pushed past it is still pushed
-back.
+A plane is one-sided: a half space whose ``normal`` points into the domain,
+so a ball pushed past it is still pushed back. A revolution wall is one-sided
+when ``side`` is +1 (the domain lies on the left of the profile's direction in
+the (rho, zeta) plane) or -1 (on the right): a ball whose centre has been
+pushed through the surface (soft balls squeezed by a kinematic wall) is then
+pushed back with overlap r + depth, up to a depth of 2 r, instead of being
+expelled on the wrong side. The open ends of a profile (its first and last
+point) stay two-sided edges. ``side`` 0 makes the whole wall two-sided (a
+disc, a thin annulus that balls may touch from either face).
 
 Wall motion is evaluated in the kernels from the simulated time, so no Python
 call is needed per step: ``static``, ``translate`` (constant velocity) or
@@ -103,6 +109,7 @@ class Revolution(Wall):
     origin: Tuple[float, float, float] = (0.0, 0.0, 0.0)
     axis: Tuple[float, float, float] = (0.0, 0.0, 1.0)
     gyration: Gyration = None
+    side: int = 0
 
 
 def disc(center, normal, radius, **kw):
@@ -149,6 +156,7 @@ class WallSet:
         self.velocity = ti.Vector.field(3, float, nw)
         self.pivot = ti.Vector.field(3, float, nw)
         self.gyration = ti.Vector.field(6, float, nw)   # h, gamma, w_ecc, w_spin, phase, t_start
+        self.side = ti.field(ti.i32, nw)                # revolution: 0 two-sided, +-1 one-sided
         self.seg_lo = ti.field(ti.i32, nw)
         self.seg_hi = ti.field(ti.i32, nw)
         self.bounds = ti.Vector.field(4, float, nw)     # zeta min, zeta max, rho min, rho max
@@ -179,6 +187,7 @@ class WallSet:
                 lo = hi = len(segments)
                 bounds = (0.0, 0.0, 0.0, 0.0)
                 kind = PLANE
+                side = 1
             elif isinstance(w, Revolution):
                 prof = np.asarray(w.profile, dtype=float)
                 if prof.ndim != 2 or prof.shape[1] != 2 or len(prof) < 2:
@@ -192,6 +201,9 @@ class WallSet:
                 hi = len(segments)
                 bounds = (prof[:, 1].min(), prof[:, 1].max(), prof[:, 0].min(), prof[:, 0].max())
                 kind = REVOLUTION
+                side = int(w.side)
+                if side not in (-1, 0, 1):
+                    raise ValueError(f"wall {w.name}: side must be -1, 0 or 1, got {w.side!r}")
             else:
                 raise TypeError(f"unknown wall type {type(w).__name__}")
             vel = np.asarray(w.velocity, float)
@@ -206,7 +218,7 @@ class WallSet:
                 gparams = np.array([gyr.h, gyr.gamma, gyr.w_ecc, gyr.w_spin, gyr.phase,
                                     gyr.t_start], float)
             rows.append(dict(kind=kind, origin=origin, frame=frame, lo=lo, hi=hi, bounds=bounds,
-                             vel=vel, motion=motion, pivot=pivot, gyration=gparams,
+                             vel=vel, motion=motion, side=side, pivot=pivot, gyration=gparams,
                              kn=w.kn, ks=w.kn if w.ks is None else w.ks, mu=w.friction))
         return rows, segments
 
@@ -228,6 +240,7 @@ class WallSet:
             self.velocity[k] = r["vel"].tolist()
             self.pivot[k] = r["pivot"].tolist()
             self.gyration[k] = r["gyration"].tolist()
+            self.side[k] = r["side"]
             self.seg_lo[k] = r["lo"]
             self.seg_hi[k] = r["hi"]
             self.bounds[k] = list(r["bounds"])
@@ -311,8 +324,9 @@ class WallSet:
     def closest(self, k, c, r, time):
         """Contact of a sphere (centre c, radius r) with wall k.
 
-        Returns (hit, unit normal from the centre towards the wall, distance from
-        the centre to the closest surface point, that point). Walls whose
+        Returns (hit, unit normal from the centre towards the wall (the wall
+        pushes along -normal), signed distance from the centre to the closest
+        surface point (negative behind a one-sided wall), that point). Walls whose
         bounding shell is farther than r from c return hit = 0 without visiting
         their segments.
         """
@@ -332,29 +346,62 @@ class WallSet:
             q = frame.transpose() @ (c - origin)
             rho = ti.sqrt(q[0] * q[0] + q[1] * q[1])
             zeta = q[2]
+            pq2 = ti.Vector([rho, zeta])
+            side = self.side[k]
+            reach = r
+            if side != 0:
+                reach = 3.0 * r          # also find centres up to 2 r behind the surface
             bd = self.bounds[k]
-            if zeta > bd[0] - r and zeta < bd[1] + r and rho > bd[2] - r and rho < bd[3] + r:
-                best2 = r * r
+            if zeta > bd[0] - reach and zeta < bd[1] + reach and rho > bd[2] - reach \
+                    and rho < bd[3] + reach:
+                best2 = reach * reach
                 best = ti.Vector([0.0, 0.0])
+                best_s = -1
+                best_u = 0.0
                 for s in range(self.seg_lo[k], self.seg_hi[k]):
                     a = self.seg_a[s]
                     ab = self.seg_b[s] - a
-                    pq = ti.Vector([rho, zeta]) - a
-                    u = ti.math.clamp(pq.dot(ab) / ab.dot(ab), 0.0, 1.0)
+                    u = ti.math.clamp((pq2 - a).dot(ab) / ab.dot(ab), 0.0, 1.0)
                     cp = a + u * ab
-                    d2 = (ti.Vector([rho, zeta]) - cp).norm_sqr()
+                    d2 = (pq2 - cp).norm_sqr()
                     if d2 < best2:
                         best2 = d2
                         best = cp
+                        best_s = s
+                        best_u = u
+                if best_s >= 0 and best2 > 0.0:
+                    d = ti.sqrt(best2)
+                    behind = 0
+                    if side != 0:
+                        # inside normal of the segment (left normal times side); at an
+                        # interior vertex the sum of both segments' normals
+                        ab = self.seg_b[best_s] - self.seg_a[best_s]
+                        nin = side * ti.Vector([-ab[1], ab[0]]) / ab.norm()
+                        open_end = 0
+                        if best_u <= 0.0:
+                            if best_s == self.seg_lo[k]:
+                                open_end = 1
+                            else:
+                                ab2 = self.seg_b[best_s - 1] - self.seg_a[best_s - 1]
+                                nin += side * ti.Vector([-ab2[1], ab2[0]]) / ab2.norm()
+                        elif best_u >= 1.0:
+                            if best_s == self.seg_hi[k] - 1:
+                                open_end = 1
+                            else:
+                                ab2 = self.seg_b[best_s + 1] - self.seg_a[best_s + 1]
+                                nin += side * ti.Vector([-ab2[1], ab2[0]]) / ab2.norm()
+                        if open_end == 0 and (pq2 - best).dot(nin) < 0.0:
+                            behind = 1
+                    if behind == 1 or d < r:
                         hit = 1
-                if hit == 1 and best2 > 0.0:
-                    er = ti.Vector([1.0, 0.0, 0.0])
-                    if rho > 0.0:
-                        er = ti.Vector([q[0] / rho, q[1] / rho, 0.0])
-                    local = best[0] * er + ti.Vector([0.0, 0.0, best[1]])
-                    point = origin + frame @ local
-                    dist = ti.sqrt(best2)
-                    normal = (point - c) / dist
-                else:
-                    hit = 0
+                        er = ti.Vector([1.0, 0.0, 0.0])
+                        if rho > 0.0:
+                            er = ti.Vector([q[0] / rho, q[1] / rho, 0.0])
+                        local = best[0] * er + ti.Vector([0.0, 0.0, best[1]])
+                        point = origin + frame @ local
+                        normal = (point - c) / d
+                        dist = d
+                        if behind == 1:
+                            normal = -normal
+                            dist = -d
         return hit, normal, dist, point

@@ -147,3 +147,72 @@ def test_breaker_replaces_the_ball_and_relaxes_with_freeze():
     from taichi_crusher.relax import fresh_overlaps
     fresh = np.flatnonzero(sim.engine.p.to_numpy(sim.n)["generation"] == 1)
     assert len(fresh) == 3 and fresh_overlaps(sim, fresh) <= 0.01
+
+
+def split_in_free_space(relaxation, decay_speed=1.0, beta=0.11):
+    """A ball at rest, no walls, no gravity, loaded along z (stress sum set by hand)
+    and split by the Breaker into three fragments; returns (sim, breaker, fragment slots)."""
+    sim = Simulation(domain=([-0.5] * 3, [0.5] * 3), max_radius=R, gravity=NO_GRAVITY,
+                     kernel_mode="serial", breakage=Q_CRITERION,
+                     contact=Contact(damping_ratio=beta),
+                     local_damping=relaxation == "freeze", sibling_decay=relaxation == "decay")
+    sim.add_balls([[0, 0, 0]], R)
+    sim.prime()
+    sim.engine.stress_sum[0] = np.diag([0.0, 0.0, -1.0]).tolist()   # compression along z
+    b = breakage.Breaker(kind="triple", rng=np.random.default_rng(2), relaxation=relaxation,
+                         decay_speed=decay_speed, sigma0_ref=1e12)      # fragments never break
+    b(sim, np.array([0]))
+    fresh = np.flatnonzero(sim.engine.p.to_numpy(sim.n)["generation"] == 1)
+    return sim, b, fresh
+
+
+def test_decay_relaxation_fades_the_sibling_overlaps():
+    """Relaxation 'decay': at birth the siblings' effective overlap is zero (no
+    strain energy stored, no force); over T = d0 / v (d0 the largest sibling
+    overlap, v = decay_speed) they separate to touching (overlaps < 0.2 % of the
+    radius after 1.2 T), and their kinetic energy stays below 1/2 M (2 v)^2: they
+    follow the fading overlap at relative speeds <= v, allowing twice that for
+    the overshoot. Mass and momentum (zero) are kept to round-off."""
+    sim, b, fresh = split_in_free_space("decay")
+    e0 = sim.energy()
+    assert e0["strain_pairs"] <= 1e-30
+    assert np.abs(sim.engine.p.f.to_numpy()[fresh]).max() <= 1e-9
+    frag = sim.balls()
+    d0 = frag["radius"][0] + frag["radius"][1] - abs(frag["s_birth"][0] - frag["s_birth"][1])
+    assert d0 > R                                          # 60/30 pair: 1.026 R
+    v = b.decay_speed
+    T = frag["relax_until"][0] - frag["birth_time"][0]
+    assert T == pytest.approx(d0 / v, rel=1e-12)
+    ke_max = 0.0
+    for _ in range(12):
+        sim.run(duration=T / 10)
+        e = sim.energy()
+        ke_max = max(ke_max, e["kinetic"] + e["rotational"])
+    M = frag["mass"].sum()
+    assert ke_max <= 0.5 * M * (2 * v) ** 2
+    from taichi_crusher.relax import fresh_overlaps
+    assert fresh_overlaps(sim, np.arange(sim.n)) <= 2e-3
+    balls = sim.balls()
+    assert abs(balls["mass"].sum() - 4 / 3 * math.pi * R ** 3 * 2650) <= 1e-12 * M
+    p = (balls["mass"][:, None] * balls["v"]).sum(axis=0)
+    assert np.abs(p).max() <= 1e-12 * M * v
+
+
+def test_relaxed_fragments_do_not_explode_and_none_does():
+    """After a freeze the fragments' kinetic energy over the next 2,000 steps is at
+    most the strain energy the freeze left (overlaps <= 1 % r at the real stiffness;
+    dashpots only remove energy); without relaxation the full sibling overlap
+    (about R) is released, orders of magnitude more."""
+    sim, b, fresh = split_in_free_space("freeze")
+    left = sim.energy()["strain_pairs"]
+    assert b.freeze_cycles > 0
+    ke = 0.0
+    for _ in range(20):
+        sim.run(steps=100)
+        e = sim.energy()
+        ke = max(ke, e["kinetic"] + e["rotational"])
+    none, _, _ = split_in_free_space("none")
+    none.prime()
+    released = none.energy()["strain_pairs"]
+    assert released > 1e3                                  # J, from overlaps ~ R at E = 70 GPa
+    assert ke <= left + 1e-12 * released

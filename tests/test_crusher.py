@@ -121,3 +121,34 @@ def test_same_seed_same_product_table(tmp_path):
     a = (tmp_path / "a" / "product.csv").read_bytes()
     assert a == (tmp_path / "b" / "product.csv").read_bytes()
     assert len(a.splitlines()) == 26
+
+
+@pytest.mark.parametrize("name", ["mantle", "concave"])
+@pytest.mark.parametrize("depth", [-0.5, 0.5])
+def test_crusher_walls_push_balls_into_the_chamber(name, depth):
+    """The one-sided mantle and concave face the chamber: a ball whose centre lies
+    depth x r from the surface mid-way along the lower concave segment / the
+    mantle frustum (negative: on the chamber side; positive: pushed through) is
+    pushed into the chamber, along the surface normal, with kn (r + depth r)."""
+    conf = crusher_config(feed={"n": 3, "d_min_mm": 6, "d_max_mm": 8})
+    sim, geo, _, _ = crusher.build(conf)
+    k = sim.wall_index(name)
+    s = sim.engine.wall_kinematics(k, 0.0, [0.0, 0.0, 0.0]).to_numpy()
+    origin, frame = s[:3], s[3:12].reshape(3, 3)
+    prof = np.array(sim.engine.walls.specs[k].profile)
+    seg = 1 if name == "mantle" else 0                    # frustum / lower parallel zone
+    a, b = prof[seg], prof[seg + 1]
+    t = (b - a) / np.linalg.norm(b - a)
+    side = 1 if name == "concave" else -1
+    n_in = side * np.array([-t[1], t[0]])                 # (rho, zeta) towards the chamber
+    az = 0.7
+    er = np.array([math.cos(az), math.sin(az), 0.0])
+    mid = 0.5 * (a + b)
+    surface = origin + frame @ (mid[0] * er + np.array([0, 0, mid[1]]))
+    normal = frame @ (n_in[0] * er + np.array([0, 0, n_in[1]]))
+    r = 0.003
+    sim.add_balls([surface - depth * r * normal], r)
+    sim.prime()
+    force, _, _ = sim.wall_load(name)
+    kn = 1.0 / (1.0 / (4 * r * conf.material.youngs_modulus_gpa * 1e9) + 1.0 / 1e13)
+    np.testing.assert_allclose(-force, kn * (r + depth * r) * normal, rtol=1e-9, atol=1e-9)

@@ -211,3 +211,25 @@ def test_ball_leaving_the_domain_stops_with_a_diagnostic():
     sim.add_balls([[0.05, 0.05, 0.05]], 0.005, v=[[0, 0, -50.0]])
     with pytest.raises(SimulationError, match=r"ball 0 .* left the simulation domain"):
         sim.run(duration=0.01)
+
+
+@pytest.mark.parametrize("side, depth", [(1, 0.3), (1, -0.4), (1, 1.5), (0, 0.3), (0, -0.4)])
+def test_one_sided_revolution_wall_pushes_back_into_the_domain(side, depth):
+    """A ball whose centre lies ``depth`` r beyond a cylinder wall (outside it; negative:
+    inside at distance |depth| r). One-sided (side = +1, the inside is the domain):
+    the wall pushes it towards the axis with F = kn (r + depth r), also past the surface
+    (overlap > r). Two-sided: F = kn (r - |depth| r) along the outward normal of the
+    nearer face, i.e. a ball past the surface is pushed further out (expelled)."""
+    R, r = 0.05, 0.004
+    wall = walls.cylinder((0, 0, 0), (0, 0, 1), R, 0.1, side=side, kn=1e13)
+    sim = Simulation(domain=([-0.1] * 3, [0.1] * 3), walls=[wall], max_radius=r,
+                     gravity=NO_GRAVITY, material=Material(youngs_modulus=1e9))
+    sim.add_balls([[R + depth * r, 0.0, 0.05]], r)
+    sim.prime()
+    fx = sim.engine.p.f.to_numpy()[0, 0]
+    kn = 1.0 / (1.0 / (4 * r * 1e9) + 1.0 / 1e13)
+    if side == 1:
+        expected = -kn * (r + depth * r) if depth > -1 else 0.0
+    else:
+        expected = -np.sign(-depth) * kn * (r - abs(depth) * r)
+    assert fx == pytest.approx(expected, rel=1e-9)

@@ -174,7 +174,7 @@ def test_walls_are_plain_profiles(default_geometry):
         prof = np.asarray(w.profile)
         assert prof.shape[1] == 2 and np.all(prof[:, 0] >= 0)
         kw = w.revolution_kwargs()
-        assert set(kw) == {"name", "profile", "origin", "axis"}
+        assert set(kw) == {"name", "profile", "origin", "axis", "side"}
     assert [w.name for w in revolution_walls(g, merge_bin=False)] == ["mantle", "concave", "bin", "wall2"]
     steep = build_geometry(g.params, cap_angle=60 * DEG, n_angles=72)
     assert [w.name for w in revolution_walls(steep)][:2] == ["mantle", "mantle_cap"]

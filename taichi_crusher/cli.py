@@ -1,10 +1,12 @@
-"""Command line: ``taichi-crusher run CONFIG``, ``geometry``, ``calibrate TESTS.csv``.
+"""Command line: ``taichi-crusher run CONFIG``, ``sweep SWEEP``, ``plot DIR``, ``geometry``,
+``calibrate TESTS.csv``.
 
 Every input is checked before any work starts; an error prints ``error: ...``
 naming the problem and exits with status 2, leaving existing files alone.
 """
 import argparse
 import json
+import os
 import sys
 
 from . import __version__
@@ -28,6 +30,47 @@ def _run(args):
         return 1
     print(json.dumps(summary, indent=1, default=float))
     print(f"wrote the tables to {out}/")
+    return 0
+
+
+def _sweep(args):
+    from . import config as cfg
+    from . import sweep
+    if args.jobs < 1:
+        print(f"error: --jobs must be >= 1, got {args.jobs}", file=sys.stderr)
+        return 2
+    try:
+        sw = sweep.Sweep(args.sweep)
+        out = args.out or os.path.join("out", os.path.splitext(os.path.basename(args.sweep))[0])
+    except cfg.ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    try:
+        summary = sweep.run(sw, out, jobs=args.jobs, scheduler=args.scheduler,
+                            resume=args.resume, progress=not args.quiet)
+    except cfg.ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    failed = summary[summary["stop_reason"].astype(str).str.startswith("error")]
+    cols = [c for c in ("case", *sw.axes, "seed", "stop_reason", "P50_mm", "P80_mm",
+                        "breakage_events", "wall_time_s") if c in summary]
+    print(summary[cols].to_string(index=False))
+    print(f"wrote the tables to {out}/")
+    if len(failed):
+        print(f"error: {len(failed)} case(s) failed: {', '.join(failed['case'])} "
+              f"(see their summary.csv)", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _plot(args):
+    from . import plot
+    try:
+        for path in plot.plot_sweep(args.folder):
+            print(f"wrote {path}")
+    except (FileNotFoundError, KeyError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 
@@ -64,6 +107,24 @@ def parser():
     r.add_argument("--out", help="output folder (default out/<scene>)")
     r.add_argument("--quiet", action="store_true", help="no progress lines")
     r.set_defaults(func=_run)
+    s = sub.add_parser("sweep", help="run a sweep of cases (CSS, speed, any key) into tables",
+                       description="Run every case of a sweep file (a base config, axes of "
+                                   "dotted keys, replicate seeds) and write summary.csv, psd.csv, "
+                                   "psd_wide.csv and events.csv.")
+    s.add_argument("sweep", help="YAML sweep file (see configs/sweeps/)")
+    s.add_argument("--out", help="output folder (default out/<sweep name>)")
+    s.add_argument("--jobs", type=int, default=1, help="cases run in parallel processes here")
+    s.add_argument("--scheduler", help="address of a Dask scheduler to run the cases on "
+                                       "(workers must see --out)")
+    s.add_argument("--resume", action="store_true",
+                   help="finish an interrupted sweep in --out: keep finished cases")
+    s.add_argument("--quiet", action="store_true", help="no progress bar")
+    s.set_defaults(func=_sweep)
+    pl = sub.add_parser("plot", help="PSD figures of a sweep folder",
+                        description="Write psd.png (cumulative PSD per setting, band over "
+                                    "seeds) and p50_p80.png into a sweep output folder.")
+    pl.add_argument("folder", help="sweep output folder")
+    pl.set_defaults(func=_plot)
     g = sub.add_parser("geometry", help="derived crusher geometry (paper Table 2), measured CSS/OSS",
                        description="Table 2 quantities and the measured CSS and OSS for Table 1 "
                                    "parameters (mm, degrees).")

@@ -82,7 +82,9 @@ def build(conf: cfg.CrusherConfig):
         contact=Contact(damping_ratio=c.damping_ratio, friction=c.friction,
                         local_damping=c.local_damping),
         dt=n.dt, dt_safety=n.dt_safety, skin_ratio=n.skin_ratio, kernel_mode=n.kernel_mode,
-        capacity=conf.feed.n,
+        # fragments multiply the ball count; growing past the capacity recompiles the
+        # kernels (seconds), so start with room for a few generations
+        capacity=max(8 * conf.feed.n, 4096) if bc.enabled else conf.feed.n,
         breakage=NO_BREAKAGE if not bc.enabled else
         (Q_CRITERION if bc.criterion == "q" else FORCE_CRITERION),
         local_damping=bc.enabled and bc.relaxation == "freeze",

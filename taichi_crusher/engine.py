@@ -439,7 +439,10 @@ class Engine:
                 if kick:
                     self.kick(i, 0.5 * self.dt[None])
                 if ti.static(self.breakage):
-                    if self.check_breakage[None] and self.p.strength[i] > 0.0:
+                    # fragments still relaxing (decay) wait: their overlap with the
+                    # siblings would pass to their own fragments at full force
+                    if self.check_breakage[None] and self.p.strength[i] > 0.0 and \
+                            self.time[None] >= self.p.relax_until[i]:
                         if self.reaches_strength(i):
                             slot = ti.atomic_add(self.broken_count[None], 1)
                             self.broken[slot] = i

@@ -102,7 +102,7 @@ class Breaker:
 
     def __init__(self, kind="triple", sigma0_ref=18.2e6, d0=0.028, b=-1.1, m=2.65, d_min=0.004,
                  relaxation="freeze", rng=None, freeze_tolerance=0.01, freeze_max_cycles=5000,
-                 decay_speed=0.1):
+                 decay_speed=0.1, freeze_energy_tolerance=1e-4):
         if kind not in ("triple", "equal"):
             raise ValueError(f"breakage.split must be triple or equal, got {kind!r}")
         if relaxation not in RELAXATIONS:
@@ -115,10 +115,11 @@ class Breaker:
         self.freeze_tolerance = freeze_tolerance
         self.freeze_max_cycles = freeze_max_cycles
         self.decay_speed = float(decay_speed)
+        self.freeze_energy_tolerance = float(freeze_energy_tolerance)
         self.events = []
         self.freeze_cycles = 0
         self.freezes = 0
-        self.freezes_capped = 0      # freezes that ended at the cycle cap, overlaps unrelaxed
+        self.freezes_unrelaxed = 0   # freezes that ended with overlaps above the tolerance
         self.next_ident = None
 
     def strengths(self, diameters):
@@ -180,10 +181,11 @@ class Breaker:
         cycles, residual = 0, np.nan
         if self.relaxation == "freeze":
             from .relax import freeze
-            cycles, residual = freeze(sim, fresh, self.freeze_tolerance, self.freeze_max_cycles)
+            cycles, residual = freeze(sim, fresh, self.freeze_tolerance, self.freeze_max_cycles,
+                                      energy_tolerance=self.freeze_energy_tolerance)
             self.freeze_cycles += cycles
             self.freezes += 1
-            self.freezes_capped += residual > self.freeze_tolerance
+            self.freezes_unrelaxed += residual > self.freeze_tolerance
         for ev in parents:
             ev["freeze_cycles"] = cycles
             ev["freeze_residual"] = residual

@@ -97,7 +97,7 @@ def build(conf: cfg.CrusherConfig):
             b=bc.size_exponent_b, m=bc.weibull_modulus, d_min=bc.d_min_mm * 1e-3,
             relaxation=bc.relaxation, rng=np.random.default_rng(bc.seed),
             freeze_tolerance=bc.freeze_tolerance, freeze_max_cycles=bc.freeze_max_cycles,
-            decay_speed=bc.decay_speed_m_s)
+            decay_speed=bc.decay_speed_m_s, freeze_energy_tolerance=bc.freeze_energy_tolerance)
         strength = breaker.strengths(d)
     sim.add_balls(x, d / 2, strength=strength)
     sim.engine.exit_z[None] = geo.exit_z
@@ -237,7 +237,7 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
         breakage_events=len(breaker.events) if breaker else 0,
         freezes=breaker.freezes if breaker else 0,
         freeze_cycles=breaker.freeze_cycles if breaker else 0,
-        freezes_capped=breaker.freezes_capped if breaker else 0,
+        freezes_unrelaxed=breaker.freezes_unrelaxed if breaker else 0,
         final_balls=len(retained),
         steps=sim.steps, dt_s=sim.dt, wall_time_s=wallclock.time() - started,
         css_measured_mm=geo.css_measured * 1e3, oss_measured_mm=geo.oss_measured * 1e3)

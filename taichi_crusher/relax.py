@@ -2,19 +2,30 @@
 
 ``freeze``: the paper's freeze state. Velocities are recorded and zeroed,
 walls stop, gravity is off, every ball's density becomes 3e9 kg/m^3, the new
-fragments get kn = ks = 1e3 N/m (against balls and walls), viscous damping is replaced by local damping
-0.9, and the system cycles (with the dt those masses and stiffnesses allow;
-simulated time does not advance) until the largest overlap of a new fragment
-is below ``tolerance`` x its radius, or ``max_cycles`` pass. Then densities,
-stiffnesses, damping, gravity and wall motion are restored, unbroken balls get
-their recorded velocities back and fragments their parent's.
+fragments get kn = ks = 1e3 N/m (against balls and walls), viscous damping is
+replaced by local damping 0.9, and the system cycles (with the dt those masses
+and stiffnesses allow; simulated time does not advance) until the largest
+overlap of a new fragment is below ``tolerance`` x its radius, or the kinetic
+energy has died out (below ``energy_tolerance`` x the strain energy at the
+start: the paper's "until the artificial energy ... is released and
+dissipated"), or ``max_cycles`` pass. Then densities, stiffnesses, damping,
+gravity and wall motion are restored, unbroken balls get their recorded
+velocities back and fragments their parent's.
 
-End condition and its bound: the fragments' strain energy at the start is
-E0 = sum 1/2 K delta0^2 with K ~ 1e3 N/m; local damping only removes energy,
-so the kinetic energy the freeze leaves behind is at most E0 (and it is thrown
-away: velocities are reset to the recorded ones). The overlap left when the
-freeze ends (<= tolerance r) then stores at most 1/2 K_real (tolerance r)^2
-per contact at the real stiffness.
+What it cannot do (measured, docs/breakage.md): three fragments of the
+parent's volume do not fit in the parent's place, so in a jammed bed the soft
+(1e3 N/m) fragments cannot push their stiff neighbours away, and while the
+bed's own strain relaxes its balls move into the soft fragments. The freeze
+then ends with overlaps of about the radius (``freezes_unrelaxed``), and
+restoring the real stiffness releases them explosively: in the crusher,
+fragments leave at tens of m/s and the run stops. Use relaxation 'decay'
+there; 'freeze' stays for comparison with the paper and for loose scenes.
+
+Bound: local damping only removes energy and the freeze's kinetic energy is
+thrown away (velocities are reset to the recorded ones), so what the fragments
+carry out of it is the strain energy of the overlaps left, at the real
+stiffness: at most 1/2 K_real (tolerance r)^2 per contact when the overlap
+tolerance was met.
 
 ``none``: fragments start with their full overlaps (for comparison: that
 energy is released into the flow).
@@ -46,9 +57,16 @@ def fresh_overlaps(sim, fresh):
     return float(np.max(np.maximum(overlap, 0.0) / np.minimum(r[p[:, 0]], r[p[:, 1]])))
 
 
-def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2):
+def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
+           energy_tolerance=1e-4, min_cycles=100):
     """Run the freeze state for the new fragments in slots ``fresh`` (all born at
-    the current time); returns (cycles, largest overlap / radius left)."""
+    the current time); returns (cycles, largest overlap / radius left).
+
+    Ends when that overlap is below ``tolerance``, or (after ``min_cycles``) when
+    the kinetic energy has fallen below ``energy_tolerance`` x the strain energy
+    at the start (nothing moves any more: the fragments are jammed), or at
+    ``max_cycles``.
+    """
     e = sim.engine
     saved = e.p.to_numpy(sim.n)
     scalars = dict(time=sim.time, steps=int(e.steps_done[None]), dt=float(e.dt[None]),
@@ -81,12 +99,18 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2)
         cycles = 0
         birth = float(saved["birth_time"][fresh[0]])
         residual = sim.engine.max_fresh_overlap(birth)
+        start = sim.energy()
+        strain0 = start["strain_pairs"] + start["strain_walls"]
         while cycles < max_cycles and residual > tolerance:
             e = sim.engine           # may have grown
             e.advance_serial(chunk, 0) if sim.serial() else e.advance_parallel(chunk)
             sim._check()
             cycles += chunk
             residual = sim.engine.max_fresh_overlap(birth)
+            if cycles >= min_cycles:
+                now = sim.energy()
+                if now["kinetic"] + now["rotational"] <= energy_tolerance * strain0:
+                    break
     finally:
         # restore (also when a check fails mid-freeze, so the tables stay true):
         # positions stay relaxed, everything else as before

@@ -216,3 +216,28 @@ def test_relaxed_fragments_do_not_explode_and_none_does():
     released = none.energy()["strain_pairs"]
     assert released > 1e3                                  # J, from overlaps ~ R at E = 70 GPa
     assert ke <= left + 1e-12 * released
+
+
+def test_a_thousand_breakage_events_conserve_mass_exactly():
+    """A bed of 300 balls crushed by a platen (taichi_crusher.bed, relaxation
+    'decay') until >= 1,000 breakage events: the total mass stays equal to the
+    feed's to 1e-12 relative (every split gives the last fragment the remainder),
+    several generations form, and no fragment breaks in the step after its birth."""
+    from taichi_crusher import bed
+    r = bed.crush_bed(n=300, max_events=1000, report_every=0.001)
+    assert r["events"] >= 1000 and r["stop_reason"] == "max_events"
+    assert abs(r["mass_error"]) <= 1e-12
+    assert r["balls"] == 300 + 2 * r["events"]
+    assert r["generations"] >= 3
+    assert r["first_step_breaks"] == 0
+
+
+@pytest.mark.slow
+def test_bed_grows_past_fifty_thousand_balls():
+    """Stress scene: a 12,000-ball bed crushed until it holds over 50,000 balls
+    (capacity growth, pair-list growth, dt following the smallest fragment), mass
+    conserved to 1e-12. About 15 minutes on 2 cores (bench/breakage.py --bed)."""
+    from taichi_crusher import bed
+    r = bed.crush_bed(n=12000, box=0.3, max_balls=50_000, report_every=0.002, max_time=5.0)
+    assert r["balls"] > 50_000, r
+    assert abs(r["mass_error"]) <= 1e-12

@@ -1,0 +1,85 @@
+"""A stress scene: a bed of balls in a box crushed by a descending platen.
+
+Used to check breakage at scale (events, growth of the ball count, exact mass
+balance) away from the crusher's geometry: balls placed at random in a box
+(seeded), gravity on, the top wall (the platen) moving down at a constant
+speed; the run stops at ``max_events`` breakage events, ``max_balls`` balls,
+when the platen has travelled ``max_strain`` of the column height, or at
+``max_time``. The column (base ``box`` x ``box``) is as tall as placing the
+balls loosely needs; the platen first compacts them, then crushes.
+"""
+import math
+import time as wallclock
+
+import numpy as np
+
+from . import breakage, feed, walls
+from .engine import Q_CRITERION
+from .simulation import Contact, Material, Simulation
+
+
+def crush_bed(n=300, d_range=(0.010, 0.016), box=0.1, youngs_modulus=1e8, platen_speed=0.5,
+              sigma0_ref=1e6, d0=0.028, b=-1.1, m=2.65, d_min=0.002, split="triple",
+              relaxation="decay", decay_speed=0.5, seed=1, max_events=None, max_balls=None,
+              max_strain=0.85, max_time=5.0, report_every=0.005, progress=None,
+              kernel_mode="auto"):
+    """Run the bed; returns a dict of what happened (counts, masses, timings).
+
+    ``first_step_breaks``: events whose parent was itself born less than 1.5
+    steps before (a fragment breaking from its birth overlap alone).
+    """
+    started = wallclock.time()
+    rng = np.random.default_rng(seed)
+    d = feed.uniform_diameters(n, d_range[0], d_range[1], rng)
+    # a column tall enough to place the balls loosely (25 % solids)
+    height = max(box, float(np.sum(math.pi / 6 * d ** 3)) / (0.25 * box * box))
+    x = feed.place_in_box(d, [0.0, 0.0, 0.0], [box, box, height], rng)
+    wall_list = [w for w in walls.box([0.0] * 3, [box, box, height]) if w.name != "zhi"]
+    wall_list.append(walls.Plane(name="platen", point=(0.0, 0.0, height),
+                                 normal=(0.0, 0.0, -1.0), velocity=(0.0, 0.0, -platen_speed)))
+    margin = 2 * d_range[1]
+    sim = Simulation(domain=([-margin] * 3, [box + margin, box + margin, height + margin]),
+                     walls=wall_list,
+                     max_radius=d_range[1] / 2, material=Material(youngs_modulus=youngs_modulus),
+                     contact=Contact(), capacity=max(8 * n, 4096), breakage=Q_CRITERION,
+                     local_damping=relaxation == "freeze",
+                     sibling_decay=relaxation == "decay", kernel_mode=kernel_mode)
+    breaker = breakage.Breaker(kind=split, sigma0_ref=sigma0_ref, d0=d0, b=b, m=m, d_min=d_min,
+                               relaxation=relaxation, decay_speed=decay_speed,
+                               rng=np.random.default_rng(seed + 1))
+    sim.add_balls(x, d / 2, strength=breaker.strengths(d))
+    feed_mass = float(np.sum(sim.balls()["mass"]))
+    t_end = min(max_time, max_strain * height / platen_speed)
+    stop = "time limit"
+    dts = []
+    while sim.time < t_end - 1e-12:
+        sim.run(duration=min(report_every, t_end - sim.time), on_breakage=breaker)
+        dts.append(sim.dt)
+        balls = int(np.sum(sim.engine.p.to_numpy(sim.n)["active"]))
+        if progress:
+            progress(f"t = {sim.time:.4f} s  balls {balls}  events {len(breaker.events)}")
+        if max_events is not None and len(breaker.events) >= max_events:
+            stop = "max_events"
+            break
+        if max_balls is not None and balls >= max_balls:
+            stop = "max_balls"
+            break
+    else:
+        stop = "platen travel" if t_end < max_time else "time limit"
+    final = sim.balls()
+    born = {}
+    for ev in breaker.events:
+        for ident in ev["fragment_ids"].split():
+            born[int(ident)] = ev["time_s"]
+    dt_min = min(dts) if dts else sim.dt
+    first_step = sum(1 for ev in breaker.events
+                     if ev["parent_id"] in born and ev["time_s"] - born[ev["parent_id"]]
+                     < 1.5 * dt_min)
+    mass = float(np.sum(final["mass"]))
+    return dict(stop_reason=stop, feed_balls=n, balls=len(final["mass"]),
+                events=len(breaker.events), feed_mass_kg=feed_mass, final_mass_kg=mass,
+                mass_error=(mass - feed_mass) / feed_mass, first_step_breaks=first_step,
+                smallest_d_mm=2e3 * float(np.min(final["radius"])), time_s=sim.time,
+                steps=sim.steps, dt_s=sim.dt, freezes=breaker.freezes,
+                freeze_cycles=breaker.freeze_cycles, freezes_unrelaxed=breaker.freezes_unrelaxed,
+                wall_time_s=wallclock.time() - started, generations=int(np.max(final["generation"])))

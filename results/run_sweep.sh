@@ -1,0 +1,35 @@
+#!/bin/bash
+# Run one paper sweep into results/<name>/ and write its README (command, commit,
+# machine, wall time, settings) from what the run reports.
+#   bash results/run_sweep.sh css        (configs/sweeps/css.yaml -> results/css/)
+set -e
+name=$1
+jobs=${JOBS:-1}
+here=$(cd "$(dirname "$0")/.." && pwd)
+py=${PYTHON:-$here/.venv/bin/python}
+out=$here/results/$name
+commit=$(git -C "$here" rev-parse --short HEAD)
+dirty=$(git -C "$here" status --porcelain -- taichi_crusher configs | wc -l)
+start=$(date +%s)
+"$py" -m taichi_crusher.cli sweep "$here/configs/sweeps/$name.yaml" --out "$out" --jobs "$jobs" --quiet --resume > "$out.log" 2>&1 || status=$?
+end=$(date +%s)
+"$py" -m taichi_crusher.cli plot "$out" >> "$out.log" 2>&1 || true
+{
+  echo "# Sweep \`$name\`"
+  echo
+  echo "Command: \`taichi-crusher sweep configs/sweeps/$name.yaml --out results/$name --jobs $jobs\`, then \`taichi-crusher plot results/$name\`."
+  echo "Commit: $commit$( [ "$dirty" != 0 ] && echo ' (with uncommitted changes to the package or configs)')."
+  echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), CPU backend (Taichi $("$py" -c 'import taichi; print(taichi.__version__)' 2>/dev/null | tail -1))."
+  echo "Wall time of the sweep: $((end - start)) s (exit status ${status:-0})."
+  echo
+  echo "Settings: configs/sweeps/$name.yaml over its base config (read the base for the"
+  echo "numerical settings: E, dt safety, relaxation); each case's full resolved config is"
+  echo "cases/<case>/config_resolved.yaml. Tables: summary.csv, psd.csv, psd_wide.csv, events.csv."
+  echo "Figures: psd.png (cumulative PSD per setting, band = range over seeds), p50_p80.png."
+  echo
+  echo '```'
+  tail -n 40 "$out.log"
+  echo '```'
+} > "$out/README.md"
+rm -f "$out.log"
+exit ${status:-0}

@@ -30,7 +30,8 @@ from taichi_crusher.io import write_csv
 
 def commit():
     return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                          text=True, cwd=os.path.dirname(os.path.abspath(__file__))).stdout.strip()
+                          text=True, cwd=os.path.dirname(os.path.abspath(__file__))).stdout.strip() \
+        or os.environ.get("BENCH_COMMIT", "")
 
 
 def timed_freeze():
@@ -98,6 +99,7 @@ def main():
         write_csv(pd.DataFrame(rows), os.path.join(args.out, "breakage_crusher.csv"))
     if args.bed:
         r = bed.crush_bed(n=args.bed_balls, box=0.3, max_balls=args.bed_target,
+                          platen_speed=2.0, d_min=0.004, solids=0.3, max_strain=0.9,
                           report_every=0.002, progress=lambda m: print(m, flush=True))
         r.update(commit=commit(), machine=f"{os.cpu_count()} cores")
         print(r)

@@ -22,7 +22,7 @@ def crush_bed(n=300, d_range=(0.010, 0.016), box=0.1, youngs_modulus=1e8, platen
               sigma0_ref=1e6, d0=0.028, b=-1.1, m=2.65, d_min=0.002, split="triple",
               relaxation="decay", decay_speed=0.5, seed=1, max_events=None, max_balls=None,
               max_strain=0.85, max_time=5.0, report_every=0.005, progress=None,
-              kernel_mode="auto"):
+              kernel_mode="auto", solids=0.25):
     """Run the bed; returns a dict of what happened (counts, masses, timings).
 
     ``first_step_breaks``: events whose parent was itself born less than 1.5
@@ -31,8 +31,8 @@ def crush_bed(n=300, d_range=(0.010, 0.016), box=0.1, youngs_modulus=1e8, platen
     started = wallclock.time()
     rng = np.random.default_rng(seed)
     d = feed.uniform_diameters(n, d_range[0], d_range[1], rng)
-    # a column tall enough to place the balls loosely (25 % solids)
-    height = max(box, float(np.sum(math.pi / 6 * d ** 3)) / (0.25 * box * box))
+    # a column tall enough to place the balls loosely (``solids`` volume fraction)
+    height = max(box, float(np.sum(math.pi / 6 * d ** 3)) / (solids * box * box))
     x = feed.place_in_box(d, [0.0, 0.0, 0.0], [box, box, height], rng)
     wall_list = [w for w in walls.box([0.0] * 3, [box, box, height]) if w.name != "zhi"]
     wall_list.append(walls.Plane(name="platen", point=(0.0, 0.0, height),

@@ -236,8 +236,9 @@ def test_a_thousand_breakage_events_conserve_mass_exactly():
 def test_bed_grows_past_fifty_thousand_balls():
     """Stress scene: a 12,000-ball bed crushed until it holds over 50,000 balls
     (capacity growth, pair-list growth, dt following the smallest fragment), mass
-    conserved to 1e-12. About 15 minutes on 2 cores (bench/breakage.py --bed)."""
+    conserved to 1e-12. Long (bench/breakage.py --bed runs the same scene and times it)."""
     from taichi_crusher import bed
-    r = bed.crush_bed(n=12000, box=0.3, max_balls=50_000, report_every=0.002, max_time=5.0)
+    r = bed.crush_bed(n=12000, box=0.3, max_balls=50_000, platen_speed=2.0, d_min=0.004,
+                      solids=0.3, max_strain=0.9, report_every=0.002)
     assert r["balls"] > 50_000, r
     assert abs(r["mass_error"]) <= 1e-12

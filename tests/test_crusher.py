@@ -1,5 +1,6 @@
 """The cone crusher scene: mantle kinematics, a ball on the cone, flow-through, choke."""
 import math
+import os
 
 import numpy as np
 import pandas as pd
@@ -152,3 +153,21 @@ def test_crusher_walls_push_balls_into_the_chamber(name, depth):
     force, _, _ = sim.wall_load(name)
     kn = 1.0 / (1.0 / (4 * r * conf.material.youngs_modulus_gpa * 1e9) + 1.0 / 1e13)
     np.testing.assert_allclose(-force, kn * (r + depth * r) * normal, rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.slow
+def test_weakest_rock_runs_to_completion(tmp_path):
+    """The paper's case with sigma0 = 0.8 MPa (its weakest rock; fast settings:
+    E = 1 GPa, decay relaxation) runs to the end without error: massive breakage,
+    feed = product + retained to round-off, nothing larger than the OSS leaves."""
+    conf = cfg.load_run_config(os.path.join(os.path.dirname(__file__), "..", "configs",
+                                            "fast.yaml"))
+    conf = cfg.build(cfg.CrusherConfig, {**cfg.to_dict(conf),
+                                         "breakage": {**cfg.to_dict(conf.breakage),
+                                                      "sigma0_ref_mpa": 0.8}})
+    s = crusher.run(conf, str(tmp_path), progress=lambda m: None)
+    assert not str(s["stop_reason"]).startswith("error")
+    assert s["breakage_events"] > 500
+    assert abs(s["mass_balance_error"]) <= 1e-12
+    prod = pd.read_csv(tmp_path / "product.csv")
+    assert prod["diameter_mm"].max() < s["oss_measured_mm"] + 0.5     # + elastic overlap

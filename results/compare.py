@@ -1,0 +1,134 @@
+"""Check the sweeps in results/ against the paper's findings (physics.md §7).
+
+Reads results/<sweep>/summary.csv and psd.csv for the sweeps that exist and
+writes results/paper_checks.md: per setting the mean and the range over the
+replicate seeds of P50, P80, breakage events and fines, and for each finding
+of the paper whether the effect is there and whether it is larger than the
+scatter between seeds (the largest seed range of the settings compared).
+
+    python results/compare.py
+"""
+import os
+
+import numpy as np
+import pandas as pd
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def load(name):
+    folder = os.path.join(HERE, name)
+    if not os.path.exists(os.path.join(folder, "summary.csv")):
+        return None
+    s = pd.read_csv(os.path.join(folder, "summary.csv"))
+    psd = pd.read_csv(os.path.join(folder, "psd.csv"))
+    return s, psd
+
+
+def markdown(df):
+    head = [df.index.name or ""] + list(df.columns)
+    rows = [[str(i)] + [str(v) for v in r] for i, r in zip(df.index, df.to_numpy())]
+    return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] +
+                     ["| " + " | ".join(r) + " |" for r in rows])
+
+
+def passing_at(psd, case, size):
+    row = psd[(psd["case"] == case) & (np.isclose(psd["sieve_mm"], size))]
+    return float(row["product_passing_pct"].iloc[0]) if len(row) else np.nan
+
+
+def table(s, psd, axis, fines_mm=4.0):
+    s = s.copy()
+    s[f"passing_{fines_mm:g}mm"] = [passing_at(psd, c, fines_mm) for c in s["case"]]
+    cols = ["P50_mm", "P80_mm", "breakage_events", f"passing_{fines_mm:g}mm"]
+    g = s.groupby(axis)[cols]
+    mean, lo, hi = g.mean(), g.min(), g.max()
+    out = pd.DataFrame(index=mean.index)
+    for c in cols:
+        out[c] = [f"{m:.2f} [{a:.2f}, {b:.2f}]" for m, a, b in zip(mean[c], lo[c], hi[c])]
+    out["seeds"] = g.size()
+    ok = s["stop_reason"].astype(str).str.startswith("error")
+    out["failed"] = s[ok].groupby(axis).size().reindex(out.index, fill_value=0)
+    return out, mean, hi - lo
+
+
+def trend(mean, scatter, col, a, b):
+    """Difference mean[b] - mean[a] of column col, and the scatter it is set against."""
+    diff = float(mean.loc[b, col] - mean.loc[a, col])
+    noise = float(max(scatter.loc[a, col], scatter.loc[b, col]))
+    return diff, noise
+
+
+def verdict(diff, noise, sign):
+    if np.isnan(diff):
+        return "no data"
+    there = np.sign(diff) == sign
+    return ("reproduced" if there and abs(diff) > noise else
+            "same direction, within the seed scatter" if there else "not reproduced")
+
+
+def main():
+    lines = ["# The sweeps against the paper's findings", "",
+             "Written by `python results/compare.py` from the sweep tables in this folder; "
+             "every number below is read from them. Cells: mean over replicate seeds "
+             "[lowest, highest]. Scatter = the larger seed range (highest - lowest) of the "
+             "two settings compared; an effect counts as reproduced when it has the paper's "
+             "sign and is larger than that scatter.", ""]
+
+    def section(title, name, axis, checks):
+        data = load(name)
+        lines.extend([f"## {title}", ""])
+        if data is None:
+            lines.extend([f"(results/{name} not run)", ""])
+            return
+        s, psd = data
+        tab, mean, scatter = table(s, psd, axis)
+        lines.extend([markdown(tab), ""])
+        for text, col, a, b, sign in checks:
+            diff, noise = trend(mean, scatter, col, a, b)
+            lines.append(f"- {text}: {col} {a} -> {b} changes by {diff:+.2f} "
+                         f"(scatter {noise:.2f}): **{verdict(diff, noise, sign)}**")
+        lines.append("")
+
+    section("CSS (Fig. 13): smaller CSS, finer product", "css", "geometry.css_mm",
+            [("P50 falls from CSS 18 to 12", "P50_mm", 18, 12, -1),
+             ("P80 falls from CSS 18 to 12", "P80_mm", 18, 12, -1),
+             ("more breakage at CSS 12", "breakage_events", 18, 12, +1)])
+    section("Eccentric speed (Fig. 14): faster, finer product", "speed", "motion.speed_rpm",
+            [("P50 falls from 200 to 350 rpm", "P50_mm", 200, 350, -1),
+             ("P80 falls from 200 to 350 rpm", "P80_mm", 200, 350, -1),
+             ("more breakage at 350 rpm", "breakage_events", 200, 350, +1)])
+    section("Split (Fig. 15): equal split, far fewer fines", "split", "breakage.split",
+            [("fewer fines (passing 4 mm) with the equal split", "passing_4mm", "triple",
+              "equal", -1)])
+    data = load("split")
+    if data is not None:
+        s, psd = data
+        coarse = psd[psd["sieve_mm"] > 6.0].merge(s[["case", "breakage.split"]], on="case")
+        m = coarse.groupby(["breakage.split", "sieve_mm"])["product_passing_pct"].mean().unstack(0)
+        lines.extend([f"- above 6 mm the mean curves differ by at most "
+                      f"{float(np.nanmax(np.abs(m['triple'] - m['equal']))):.2f} % passing "
+                      f"(paper: nearly overlap)", ""])
+    section("sigma0 (Fig. 17): 10 and 20 MPa close; 0.8 finer; 80 coarser", "sigma0",
+            "breakage.sigma0_ref_mpa",
+            [("0.8 MPa finer than 10 MPa", "P50_mm", 10.0, 0.8, -1),
+             ("80 MPa coarser than 20 MPa", "P50_mm", 20.0, 80.0, +1),
+             ("10 vs 20 MPa (paper: nearly overlap; compare with the two above)", "P50_mm",
+              10.0, 20.0, +1)])
+    section("Size exponent b (Fig. 19): larger |b|, less breakage", "size_exponent",
+            "breakage.size_exponent_b",
+            [("fewer events at b = -1.7 than at -0.5", "breakage_events", -0.5, -1.7, -1),
+             ("coarser product at b = -1.7", "P50_mm", -0.5, -1.7, +1)])
+    section("Weibull modulus m (Fig. 20): barely matters", "weibull_modulus",
+            "breakage.weibull_modulus",
+            [("P50 from m = 2.65 to 5 (paper: barely changes; 'within the scatter' "
+              "agrees with the paper)", "P50_mm", 2.65, 5.0, +1)])
+    path = os.path.join(HERE, "paper_checks.md")
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()

@@ -12,7 +12,7 @@ than --bed-target balls: events, balls, mass error, wall time.
 
 Prints each row and writes breakage_crusher.csv / breakage_bed.csv into --out.
 
-    python bench/breakage.py --crusher --youngs-gpa 1 --relaxations decay freeze --out bench/results
+    python bench/breakage.py --crusher --youngs-gpa 1 --relaxations grow freeze --out bench/results
     python bench/breakage.py --bed --out bench/results
 """
 import argparse
@@ -83,7 +83,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--crusher", action="store_true")
     p.add_argument("--bed", action="store_true")
-    p.add_argument("--relaxations", nargs="+", default=["decay", "freeze"],
+    p.add_argument("--relaxations", nargs="+", default=["grow", "freeze"],
                    choices=breakage.RELAXATIONS)
     p.add_argument("--youngs-gpa", type=float, default=1.0)
     p.add_argument("--time-s", type=float, default=3.0, help="mantle time limit")

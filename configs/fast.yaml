@@ -5,7 +5,7 @@
 scene: crusher
 feed: {n: 200, d_min_mm: 14, d_max_mm: 28, seed: 1}
 material: {youngs_modulus_gpa: 1.0}
-breakage: {relaxation: decay, decay_speed_m_s: 0.1, seed: 1}
+breakage: {relaxation: grow, grow_speed_m_s: 0.5, seed: 1}
 settle: {max_time_s: 0.3}
 stop: {time_s: 5.0, stall_s: 0.5}
 output: {every_s: 0.02}

@@ -1,6 +1,6 @@
 # The paper's case at its own fidelity: Table 1 chamber (CSS 15 mm, 300 rpm),
 # 200 balls of 14-28 mm, Table 4 material and strengths (E = 70 GPa, triple split,
-# q criterion). Relaxation: 'decay' (the paper's freeze state does not relax
+# q criterion). Relaxation: 'grow' (the paper's freeze state does not relax
 # fragments in a jammed chamber: docs/breakage.md); set breakage.relaxation:
 # freeze to try it. Units as the key names say (mm, deg, rpm, GPa, MPa).
 scene: crusher
@@ -26,8 +26,8 @@ breakage:
   size_exponent_b: -1.1
   weibull_modulus: 2.65
   d_min_mm: 4
-  relaxation: decay
-  decay_speed_m_s: 0.1
+  relaxation: grow
+  grow_speed_m_s: 0.5
   seed: 1
 numerics: {dt_safety: 0.2}
 settle: {max_time_s: 0.3}

@@ -20,7 +20,7 @@ from .simulation import Contact, Material, Simulation
 
 def crush_bed(n=300, d_range=(0.010, 0.016), box=0.1, youngs_modulus=1e8, platen_speed=0.5,
               sigma0_ref=1e6, d0=0.028, b=-1.1, m=2.65, d_min=0.002, split="triple",
-              relaxation="decay", decay_speed=0.5, seed=1, max_events=None, max_balls=None,
+              relaxation="grow", grow_speed=0.5, seed=1, max_events=None, max_balls=None,
               max_strain=0.85, max_time=5.0, report_every=0.005, progress=None,
               kernel_mode="auto", solids=0.25):
     """Run the bed; returns a dict of what happened (counts, masses, timings).
@@ -43,9 +43,9 @@ def crush_bed(n=300, d_range=(0.010, 0.016), box=0.1, youngs_modulus=1e8, platen
                      max_radius=d_range[1] / 2, material=Material(youngs_modulus=youngs_modulus),
                      contact=Contact(), capacity=max(8 * n, 4096), breakage=Q_CRITERION,
                      local_damping=relaxation == "freeze",
-                     sibling_decay=relaxation == "decay", kernel_mode=kernel_mode)
+                     grow=relaxation == "grow", kernel_mode=kernel_mode)
     breaker = breakage.Breaker(kind=split, sigma0_ref=sigma0_ref, d0=d0, b=b, m=m, d_min=d_min,
-                               relaxation=relaxation, decay_speed=decay_speed,
+                               relaxation=relaxation, grow_speed=grow_speed,
                                rng=np.random.default_rng(seed + 1))
     sim.add_balls(x, d / 2, strength=breaker.strengths(d))
     feed_mass = float(np.sum(sim.balls()["mass"]))

@@ -23,7 +23,8 @@ import math
 
 import numpy as np
 
-RELAXATIONS = ("freeze", "decay", "none")
+RELAXATIONS = ("freeze", "grow", "none")
+GROW_START = 0.25   # contact radius / radius at birth: siblings disjoint needs <= 0.29 (triple)
 TRIPLE_FRACTIONS = (0.6, 0.3, 0.1)
 EQUAL_FRACTIONS = (0.5, 0.5)
 PLATEN_Q_FACTOR = 2.0 * math.sqrt(2.0) / math.pi      # q = 0.9003 F / d^2
@@ -91,18 +92,21 @@ class Breaker:
     """Replaces balls that reached their strength by fragments; logs every event.
 
     kind: 'triple' or 'equal'; strengths: sigma0_ref (Pa), d0 (m), b, m, d_min (m);
-    relaxation: 'freeze' (the paper's freeze state, relax.freeze), 'decay' (the
-    siblings' initial overlaps fade linearly to zero at ``decay_speed`` m/s, so an
-    event's largest sibling overlap d0 takes d0 / decay_speed; needs a Simulation
-    built with sibling_decay=True) or 'none'. Siblings must move apart by d0 ~ R
-    in that time, so 'decay' injects kinetic energy of order 1/2 m decay_speed^2
-    per fragment: keep decay_speed below the flow's own speeds.
+    relaxation: 'freeze' (the paper's freeze state, relax.freeze), 'grow'
+    (fragments grow into place: each starts with a contact radius of GROW_START
+    x its radius, small enough that siblings do not touch, and grows at
+    ``grow_speed`` m/s to its radius; its mass is its full share from birth;
+    needs a Simulation built with grow=True) or 'none'. A fragment may break
+    while it grows: its own fragments are placed and sized inside its current
+    contact sphere (offsets and start radii scaled by its growth factor), so a
+    split never creates an overlap its parent did not have. Growing pushes
+    neighbours at up to grow_speed: keep it below the flow's own speeds.
     rng: numpy Generator (strengths, axes).
     """
 
     def __init__(self, kind="triple", sigma0_ref=18.2e6, d0=0.028, b=-1.1, m=2.65, d_min=0.004,
                  relaxation="freeze", rng=None, freeze_tolerance=0.01, freeze_max_cycles=5000,
-                 decay_speed=0.1, freeze_energy_tolerance=1e-4):
+                 grow_speed=0.5, freeze_energy_tolerance=1e-4):
         if kind not in ("triple", "equal"):
             raise ValueError(f"breakage.split must be triple or equal, got {kind!r}")
         if relaxation not in RELAXATIONS:
@@ -114,7 +118,7 @@ class Breaker:
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.freeze_tolerance = freeze_tolerance
         self.freeze_max_cycles = freeze_max_cycles
-        self.decay_speed = float(decay_speed)
+        self.grow_speed = float(grow_speed)
         self.freeze_energy_tolerance = float(freeze_energy_tolerance)
         self.events = []
         self.freeze_cycles = 0
@@ -130,8 +134,8 @@ class Breaker:
         e = sim.engine
         data = e.p.to_numpy(sim.n)
         stress = e.stress_sum.to_numpy()[slots]
-        new = {k: [] for k in ("x", "radius", "mass", "v", "w", "generation", "family",
-                               "s_birth")}
+        new = {k: [] for k in ("x", "radius", "mass", "v", "w", "generation", "grow0")}
+        t = sim.time
         parents = []
         for slot, S in zip(slots, stress):
             r = float(data["radius"][slot])
@@ -139,14 +143,21 @@ class Breaker:
             s1, s2, s3, n3 = principal(sigma, self.rng)
             centres, radii, masses = split(self.kind, data["x"][slot], r, data["mass"][slot], n3)
             k = len(radii)
+            if self.relaxation == "grow":
+                g = 1.0                                   # the parent's growth factor now
+                t0, t1 = data["birth_time"][slot], data["relax_until"][slot]
+                if t < t1:
+                    g = 1.0 - (1.0 - data["grow0"][slot]) * (t1 - t) / (t1 - t0)
+                centres = data["x"][slot] + g * (centres - data["x"][slot])
+                new["grow0"].append(np.full(k, GROW_START * g))
+            else:
+                new["grow0"].append(np.ones(k))
             new["x"].append(centres)
             new["radius"].append(radii)
             new["mass"].append(masses)
             new["v"].append(np.repeat(data["v"][slot][None], k, 0))
             new["w"].append(np.repeat(data["w"][slot][None], k, 0))
             new["generation"].append(np.full(k, data["generation"][slot] + 1))
-            new["family"].append(np.full(k, data["ident"][slot] + 1))
-            new["s_birth"].append((centres - data["x"][slot]) @ n3)
             parents.append(dict(time_s=sim.time, parent_id=int(data["ident"][slot]),
                                 diameter_mm=2e3 * r, q_pa=float(octahedral_shear(sigma)),
                                 strength_pa=float(data["strength"][slot]),
@@ -155,18 +166,11 @@ class Breaker:
                                 generation=int(data["generation"][slot])))
         arrays = {k: np.concatenate(v) for k, v in new.items()}
         sim.deactivate(slots)
-        extra = dict(family=arrays["family"], s_birth=arrays["s_birth"],
-                     birth_time=np.full(len(arrays["mass"]), sim.time),
-                     relax_until=np.full(len(arrays["mass"]), sim.time))
-        if self.relaxation == "decay":
-            start = 0
-            for ev in parents:
-                k = ev["n_fragments"]
-                r, s_ = arrays["radius"][start:start + k], arrays["s_birth"][start:start + k]
-                d0 = r[:, None] + r[None, :] - np.abs(s_[:, None] - s_[None, :])
-                np.fill_diagonal(d0, 0.0)
-                extra["relax_until"][start:start + k] += max(d0.max(), 0.0) / self.decay_speed
-                start += k
+        n_new = len(arrays["mass"])
+        extra = dict(grow0=arrays["grow0"], birth_time=np.full(n_new, t),
+                     relax_until=np.full(n_new, t))
+        if self.relaxation == "grow":
+            extra["relax_until"] += (1.0 - arrays["grow0"]) * arrays["radius"] / self.grow_speed
         fresh = sim.add_balls(arrays["x"], arrays["radius"], v=arrays["v"], w=arrays["w"],
                               mass=arrays["mass"], generation=arrays["generation"],
                               strength=self.strengths(2 * arrays["radius"]), extra=extra)

@@ -88,7 +88,7 @@ def build(conf: cfg.CrusherConfig):
         breakage=NO_BREAKAGE if not bc.enabled else
         (Q_CRITERION if bc.criterion == "q" else FORCE_CRITERION),
         local_damping=bc.enabled and bc.relaxation == "freeze",
-        sibling_decay=bc.enabled and bc.relaxation == "decay")
+        grow=bc.enabled and bc.relaxation == "grow")
     breaker = None
     strength = None
     if bc.enabled:
@@ -97,7 +97,7 @@ def build(conf: cfg.CrusherConfig):
             b=bc.size_exponent_b, m=bc.weibull_modulus, d_min=bc.d_min_mm * 1e-3,
             relaxation=bc.relaxation, rng=np.random.default_rng(bc.seed),
             freeze_tolerance=bc.freeze_tolerance, freeze_max_cycles=bc.freeze_max_cycles,
-            decay_speed=bc.decay_speed_m_s, freeze_energy_tolerance=bc.freeze_energy_tolerance)
+            grow_speed=bc.grow_speed_m_s, freeze_energy_tolerance=bc.freeze_energy_tolerance)
         strength = breaker.strengths(d)
     sim.add_balls(x, d / 2, strength=strength)
     sim.engine.exit_z[None] = geo.exit_z

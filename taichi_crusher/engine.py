@@ -60,12 +60,12 @@ class Engine:
     capacity: ball slots; pair_capacity: neighbour pairs; walls: list of wall
     specs; domain_lo/hi: box (m) that every ball centre must stay in;
     cell_size: grid cell edge (>= 2 max radius + skin, m); skin: Verlet skin (m);
-    rotation, local_damping, breakage, sibling_decay: structural switches
-    compiled in or out (sibling_decay: the 'decay' relaxation, see pair_overlap).
+    rotation, local_damping, breakage, grow: structural switches compiled in
+    or out (grow: the 'grow' relaxation, see contact_radius).
     """
 
     def __init__(self, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                 rotation=True, local_damping=False, breakage=NO_BREAKAGE, sibling_decay=False):
+                 rotation=True, local_damping=False, breakage=NO_BREAKAGE, grow=False):
         self.capacity = int(capacity)
         self.pair_capacity = int(pair_capacity)
         self.wall_specs = list(walls)
@@ -81,7 +81,7 @@ class Engine:
         self.rotation = bool(rotation)
         self.local_damping = bool(local_damping)
         self.breakage = int(breakage)
-        self.sibling_decay = bool(sibling_decay)
+        self.grow = bool(grow)
         dims = np.maximum(np.ceil((np.subtract(self.domain_hi, self.domain_lo)) / self.cell_size), 1).astype(int)
         self.dims = tuple(int(d) for d in dims)
         self.n_cells = int(np.prod(dims))
@@ -280,7 +280,7 @@ class Engine:
         """Gravity and wall contacts of ball i (sets f, t of ball i)."""
         m = self.p.mass[i]
         xi = self.p.x[i]
-        ri = self.p.radius[i]
+        ri = self.contact_radius(i)
         f = m * self.gravity[None]
         tq = ti.Vector([0.0, 0.0, 0.0])
         stress = ti.Matrix.zero(float, 3, 3)
@@ -320,31 +320,26 @@ class Engine:
             self.max_force[i] = fmax
 
     @ti.func
-    def pair_overlap(self, i, j, rsum, dist):
-        """Overlap of balls i, j that their contact law sees.
-
-        With ``sibling_decay`` (relaxation 'decay', physics.md §4): fragments of
-        one parent (same ``family``) born with overlap d0 = r_i + r_j - |s_i - s_j|
-        (s: offset along the split axis at birth) see delta - d0 (t1 - t)/(t1 - t0)
-        until their relax_until t1, so the initial overlap fades linearly to zero
-        and its strain energy is never stored at once.
-        """
-        delta = rsum - dist
-        if ti.static(self.sibling_decay):
-            fam = self.p.family[i]
+    def contact_radius(self, i):
+        """Radius ball i has in its contacts: its radius, except for a fragment
+        still growing into place (relaxation 'grow', physics.md §4), whose contact
+        radius grows linearly from grow0 x radius at its birth_time to the full
+        radius at relax_until. Its mass is the full fragment's from birth."""
+        r = self.p.radius[i]
+        if ti.static(self.grow):
             t = self.time[None]
             t1 = self.p.relax_until[i]
-            if fam != 0 and fam == self.p.family[j] and t < t1:
-                d0 = rsum - ti.abs(self.p.s_birth[i] - self.p.s_birth[j])
-                delta -= ti.max(d0, 0.0) * (t1 - t) / (t1 - self.p.birth_time[i])
-        return delta
+            if t < t1:
+                g0 = self.p.grow0[i]
+                r *= 1.0 - (1.0 - g0) * (t1 - t) / (t1 - self.p.birth_time[i])
+        return r
 
     @ti.func
     def pair_forces(self, i, dt_inc):
         """Contacts of the pairs (i, j > i) in row i: adds to both balls."""
         cur = self.parity[None]
         xi = self.p.x[i]
-        ri = self.p.radius[i]
+        ri = self.contact_radius(i)
         mi = self.p.mass[i]
         fi = ti.Vector([0.0, 0.0, 0.0])
         ti_ = ti.Vector([0.0, 0.0, 0.0])
@@ -354,12 +349,12 @@ class Engine:
             j = self.nb_j[cur, kk]
             d = self.p.x[j] - xi
             dist2 = d.norm_sqr()
-            rsum = ri + self.p.radius[j]
+            rsum = ri + self.contact_radius(j)
             fs_new = ti.Vector([0.0, 0.0, 0.0])
-            dist = ti.sqrt(dist2)
-            delta = self.pair_overlap(i, j, rsum, dist)
-            if self.p.active[j] and dist2 < rsum * rsum and delta > 0.0:
+            if self.p.active[j] and dist2 < rsum * rsum:
+                dist = ti.sqrt(dist2)
                 nrm = d / dist
+                delta = rsum - dist
                 xc = xi + (ri - 0.5 * delta) * nrm
                 vi = self.p.v[i] + self.p.w[i].cross(xc - xi)
                 vj = self.p.v[j] + self.p.w[j].cross(xc - self.p.x[j])
@@ -439,10 +434,7 @@ class Engine:
                 if kick:
                     self.kick(i, 0.5 * self.dt[None])
                 if ti.static(self.breakage):
-                    # fragments still relaxing (decay) wait: their overlap with the
-                    # siblings would pass to their own fragments at full force
-                    if self.check_breakage[None] and self.p.strength[i] > 0.0 and \
-                            self.time[None] >= self.p.relax_until[i]:
+                    if self.check_breakage[None] and self.p.strength[i] > 0.0:
                         if self.reaches_strength(i):
                             slot = ti.atomic_add(self.broken_count[None], 1)
                             self.broken[slot] = i
@@ -528,19 +520,18 @@ class Engine:
             if self.p.active[i]:
                 m = self.p.mass[i]
                 xi = self.p.x[i]
-                ri = self.p.radius[i]
+                ri = self.contact_radius(i)
                 ek += 0.5 * m * self.p.v[i].norm_sqr()
                 er += 0.5 * self.p.inertia[i] * self.p.w[i].norm_sqr()
                 eg -= m * self.gravity[None].dot(xi)
                 for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
                     j = self.nb_j[cur, kk]
-                    rsum = ri + self.p.radius[j]
+                    rsum = ri + self.contact_radius(j)
                     dist = (self.p.x[j] - xi).norm()
-                    delta = self.pair_overlap(i, j, rsum, dist)
-                    if self.p.active[j] and dist < rsum and delta > 0.0:
+                    if self.p.active[j] and dist < rsum:
                         kn = series(self.p.kn[i], self.p.kn[j])
                         ks = series(self.p.ks[i], self.p.ks[j])
-                        ep += 0.5 * kn * delta ** 2 + 0.5 * self.nb_fs[cur, kk].norm_sqr() / ks
+                        ep += 0.5 * kn * (rsum - dist) ** 2 + 0.5 * self.nb_fs[cur, kk].norm_sqr() / ks
                 for k in range(self.n_walls):
                     if self.walls.active[k]:
                         hit, nrm, dist, wp = self.walls.closest(k, xi, ri, time)
@@ -563,15 +554,15 @@ class Engine:
     @ti.kernel
     def max_fresh_overlap(self, birth: float) -> float:
         """Largest overlap / smaller radius over the listed pairs that involve a
-        fragment born at time ``birth`` (family != 0, birth_time == birth)."""
+        fragment born at time ``birth`` (generation > 0, birth_time == birth)."""
         worst = 0.0
         cur = self.parity[None]
         for i in range(self.n_alloc[None]):
             if self.p.active[i]:
-                fi = self.p.family[i] != 0 and self.p.birth_time[i] == birth
+                fi = self.p.generation[i] > 0 and self.p.birth_time[i] == birth
                 for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
                     j = self.nb_j[cur, kk]
-                    fj = self.p.family[j] != 0 and self.p.birth_time[j] == birth
+                    fj = self.p.generation[j] > 0 and self.p.birth_time[j] == birth
                     if self.p.active[j] and (fi or fj):
                         rsum = self.p.radius[i] + self.p.radius[j]
                         delta = rsum - (self.p.x[j] - self.p.x[i]).norm()
@@ -595,12 +586,12 @@ class Engine:
     # ------------------------------------------------------------------ reuse
     @staticmethod
     def key(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin, rotation=True,
-            local_damping=False, breakage=NO_BREAKAGE, sibling_decay=False):
+            local_damping=False, breakage=NO_BREAKAGE, grow=False):
         """Everything the compiled kernels depend on: equal keys can share an engine."""
         return (int(capacity), int(pair_capacity), WallSet.shape_of(walls),
                 tuple(map(float, domain_lo)), tuple(map(float, domain_hi)), float(cell_size),
                 float(skin), bool(rotation), bool(local_damping), int(breakage),
-                bool(sibling_decay))
+                bool(grow))
 
     @ti.kernel
     def _clear_lists(self):
@@ -673,7 +664,7 @@ _POOL = {}
 
 
 def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-            rotation=True, local_damping=False, breakage=NO_BREAKAGE, sibling_decay=False):
+            rotation=True, local_damping=False, breakage=NO_BREAKAGE, grow=False):
     """An engine for ``owner``: a free pooled one with the same key (reset), or a new one.
 
     Compiling the step kernel for a new engine takes seconds (its fields are new),
@@ -681,7 +672,7 @@ def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_si
     later scenes of the same shape (test suites, sweep cases in one process).
     """
     key = Engine.key(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                     rotation, local_damping, breakage, sibling_decay)
+                     rotation, local_damping, breakage, grow)
     for engine, ref in _POOL.get(key, []):
         if ref() is None:
             engine.reset(walls)
@@ -689,6 +680,6 @@ def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_si
                          [(engine, weakref.ref(owner))]
             return engine
     engine = Engine(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                    rotation, local_damping, breakage, sibling_decay)
+                    rotation, local_damping, breakage, grow)
     _POOL.setdefault(key, []).append((engine, weakref.ref(owner)))
     return engine

@@ -18,7 +18,7 @@ parent's volume do not fit in the parent's place, so in a jammed bed the soft
 bed's own strain relaxes its balls move into the soft fragments. The freeze
 then ends with overlaps of about the radius (``freezes_unrelaxed``), and
 restoring the real stiffness releases them explosively: in the crusher,
-fragments leave at tens of m/s and the run stops. Use relaxation 'decay'
+fragments leave at tens of m/s and the run stops. Use relaxation 'grow'
 there; 'freeze' stays for comparison with the paper and for loose scenes.
 
 Bound: local damping only removes energy and the freeze's kinetic energy is

@@ -67,7 +67,7 @@ class Simulation:
                  gravity=(0.0, 0.0, -9.81), dt=None, dt_safety=0.2, skin_ratio=0.2,
                  kernel_mode="auto", rotation=True, capacity=256, pair_capacity=None,
                  chunk_steps=2000, breakage=engine_pool.NO_BREAKAGE, local_damping=False,
-                 sibling_decay=False):
+                 grow=False):
         if not runtime.active():
             runtime.init()
         if kernel_mode not in ("auto", "serial", "parallel"):
@@ -93,7 +93,7 @@ class Simulation:
                                           hi, cell_size=2.0 * max_radius + skin, skin=skin,
                                           rotation=rotation,
                                           local_damping=local_damping or contact.local_damping > 0,
-                                          breakage=breakage, sibling_decay=sibling_decay)
+                                          breakage=breakage, grow=grow)
         e = self.engine
         e.gravity[None] = list(map(float, gravity))
         e.beta_n[None] = contact.damping_ratio
@@ -128,7 +128,7 @@ class Simulation:
 
         mass: given masses (kg; default density x volume), so that fragments carry
         exactly their share of the parent's mass. extra: further per-ball columns
-        of the store by name (e.g. family, s_birth). Returns the new slots.
+        of the store by name (e.g. grow0, relax_until). Returns the new slots.
         """
         x = np.atleast_2d(np.asarray(x, float))
         radius = np.broadcast_to(np.asarray(radius, float), (len(x),)).copy()
@@ -282,7 +282,7 @@ class Simulation:
             self, e.capacity if capacity is None else capacity,
             e.pair_capacity if pair_capacity is None else pair_capacity, e.wall_specs,
             e.domain_lo, e.domain_hi, e.cell_size, e.skin, e.rotation, e.local_damping, e.breakage,
-            e.sibling_decay)
+            e.grow)
         self.engine.copy_from(old)
 
     def _check(self):

@@ -13,8 +13,8 @@ from taichi.lang.util import to_numpy_type
 #: Per-ball arrays by kind (each a field of the same name).
 VECTORS = ("x", "v", "w", "f", "t", "x_build")
 SCALARS = ("radius", "mass", "inertia", "kn", "ks", "kn_wall", "ks_wall", "strength", "exit_time",
-           "s_birth", "birth_time", "relax_until")
-INTEGERS = ("generation", "active", "ident", "family")
+           "grow0", "birth_time", "relax_until")
+INTEGERS = ("generation", "active", "ident")
 
 @ti.data_oriented
 class ParticleStore:
@@ -41,10 +41,9 @@ class ParticleStore:
         self.generation = ti.field(ti.i32, c)          # 0 feed, +1 per split
         self.active = ti.field(ti.i32, c)
         self.ident = ti.field(ti.i32, c)               # stable id for logs and output
-        # fragments (relaxation 'decay'): parent ident + 1 (0: none), offset along the
-        # split axis at birth (m), birth time and end of the overlap decay (s)
-        self.family = ti.field(ti.i32, c)
-        self.s_birth = ti.field(float, c)
+        # fragments: birth time (s); relaxation 'grow': contact radius / radius at
+        # birth and the time it reaches the full radius (s)
+        self.grow0 = ti.field(float, c)
         self.birth_time = ti.field(float, c)
         self.relax_until = ti.field(float, c)
         self.n = 0                                     # allocated slots (host side)

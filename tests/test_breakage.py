@@ -149,53 +149,76 @@ def test_breaker_replaces_the_ball_and_relaxes_with_freeze():
     assert len(fresh) == 3 and fresh_overlaps(sim, fresh) <= 0.01
 
 
-def split_in_free_space(relaxation, decay_speed=1.0, beta=0.11):
+def split_in_free_space(relaxation, grow_speed=1.0, beta=0.11):
     """A ball at rest, no walls, no gravity, loaded along z (stress sum set by hand)
     and split by the Breaker into three fragments; returns (sim, breaker, fragment slots)."""
     sim = Simulation(domain=([-0.5] * 3, [0.5] * 3), max_radius=R, gravity=NO_GRAVITY,
                      kernel_mode="serial", breakage=Q_CRITERION,
                      contact=Contact(damping_ratio=beta),
-                     local_damping=relaxation == "freeze", sibling_decay=relaxation == "decay")
+                     local_damping=relaxation == "freeze", grow=relaxation == "grow")
     sim.add_balls([[0, 0, 0]], R)
     sim.prime()
     sim.engine.stress_sum[0] = np.diag([0.0, 0.0, -1.0]).tolist()   # compression along z
     b = breakage.Breaker(kind="triple", rng=np.random.default_rng(2), relaxation=relaxation,
-                         decay_speed=decay_speed, sigma0_ref=1e12)      # fragments never break
+                         grow_speed=grow_speed, sigma0_ref=1e12)        # fragments never break
     b(sim, np.array([0]))
     fresh = np.flatnonzero(sim.engine.p.to_numpy(sim.n)["generation"] == 1)
     return sim, b, fresh
 
 
-def test_decay_relaxation_fades_the_sibling_overlaps():
-    """Relaxation 'decay': at birth the siblings' effective overlap is zero (no
-    strain energy stored, no force); over T = d0 / v (d0 the largest sibling
-    overlap, v = decay_speed) they separate to touching (overlaps < 0.2 % of the
-    radius after 1.2 T), and their kinetic energy stays below 1/2 M (2 v)^2: they
-    follow the fading overlap at relative speeds <= v, allowing twice that for
-    the overshoot. Mass and momentum (zero) are kept to round-off."""
-    sim, b, fresh = split_in_free_space("decay")
+def test_grow_relaxation_starts_apart_and_grows_into_place():
+    """Relaxation 'grow': at birth the fragments' contact spheres (GROW_START x
+    radius) are disjoint, so no strain energy is stored and no force acts; each
+    grows at v = grow_speed to its radius by relax_until = t0 + (1 - g0) r / v,
+    after which the siblings are apart (overlap < 0.2 % of the radius). Growing
+    pushes the siblings apart at relative speeds up to about 2 v, so their kinetic
+    energy stays below 1/2 M (2 v)^2. Mass is the full fragments' from birth and
+    momentum (zero) is kept to round-off."""
+    sim, b, fresh = split_in_free_space("grow")
+    sim.prime()
     e0 = sim.energy()
-    assert e0["strain_pairs"] <= 1e-30
-    assert np.abs(sim.engine.p.f.to_numpy()[fresh]).max() <= 1e-9
+    assert e0["strain_pairs"] == 0.0
+    assert np.abs(sim.engine.p.f.to_numpy()[fresh]).max() == 0.0
     frag = sim.balls()
-    d0 = frag["radius"][0] + frag["radius"][1] - abs(frag["s_birth"][0] - frag["s_birth"][1])
-    assert d0 > R                                          # 60/30 pair: 1.026 R
-    v = b.decay_speed
-    T = frag["relax_until"][0] - frag["birth_time"][0]
-    assert T == pytest.approx(d0 / v, rel=1e-12)
+    assert np.all(frag["grow0"] == breakage.GROW_START)
+    v = b.grow_speed
+    T = frag["relax_until"] - frag["birth_time"]
+    np.testing.assert_allclose(T, (1 - breakage.GROW_START) * frag["radius"] / v, rtol=1e-12)
     ke_max = 0.0
     for _ in range(12):
-        sim.run(duration=T / 10)
+        sim.run(duration=T.max() / 10)
         e = sim.energy()
         ke_max = max(ke_max, e["kinetic"] + e["rotational"])
     M = frag["mass"].sum()
-    assert ke_max <= 0.5 * M * (2 * v) ** 2
+    assert 0.0 < ke_max <= 0.5 * M * (2 * v) ** 2
     from taichi_crusher.relax import fresh_overlaps
     assert fresh_overlaps(sim, np.arange(sim.n)) <= 2e-3
     balls = sim.balls()
     assert abs(balls["mass"].sum() - 4 / 3 * math.pi * R ** 3 * 2650) <= 1e-12 * M
     p = (balls["mass"][:, None] * balls["v"]).sum(axis=0)
     assert np.abs(p).max() <= 1e-12 * M * v
+
+
+def test_a_growing_fragment_splits_inside_its_contact_sphere():
+    """A fragment that breaks while it grows (contact factor g < 1) places its own
+    fragments with offsets and start radii scaled by g: each new contact sphere
+    lies inside the parent's current one, so the split adds no overlap."""
+    sim, b, fresh = split_in_free_space("grow")
+    sim.run(duration=1e-3)
+    data = sim.engine.p.to_numpy(sim.n)
+    k = fresh[0]
+    t0, t1, g0 = data["birth_time"][k], data["relax_until"][k], data["grow0"][k]
+    g = 1 - (1 - g0) * (t1 - sim.time) / (t1 - t0)
+    assert 0.3 < g < 1
+    sim.engine.stress_sum[k] = np.diag([-1.0, 0.0, 0.0]).tolist()
+    b(sim, np.array([k]))
+    after = sim.engine.p.to_numpy(sim.n)
+    kids = np.arange(len(after["x"]))[after["birth_time"] == sim.time]
+    assert len(kids) == 3
+    a_parent = g * data["radius"][k]
+    for c in kids:
+        a = after["grow0"][c] * after["radius"][c]
+        assert np.linalg.norm(after["x"][c] - data["x"][k]) + a <= a_parent * (1 + 1e-12)
 
 
 def test_relaxed_fragments_do_not_explode_and_none_does():
@@ -220,7 +243,7 @@ def test_relaxed_fragments_do_not_explode_and_none_does():
 
 def test_a_thousand_breakage_events_conserve_mass_exactly():
     """A bed of 300 balls crushed by a platen (taichi_crusher.bed, relaxation
-    'decay') until >= 1,000 breakage events: the total mass stays equal to the
+    'grow') until >= 1,000 breakage events: the total mass stays equal to the
     feed's to 1e-12 relative (every split gives the last fragment the remainder),
     several generations form, and no fragment breaks in the step after its birth."""
     from taichi_crusher import bed

@@ -189,6 +189,8 @@ class NumericsConfig:
     arch: str = spec("cpu", choices=("cpu", "cuda", "vulkan", "metal", "gpu"), doc="Taichi backend")
     precision: str = spec("f64", choices=("f64", "f32"), doc="floating point precision")
     threads: typing.Optional[int] = spec(None, "", lo=1, doc="CPU threads (null: all cores)")
+    max_speed_m_s: float = spec(50.0, "m/s", lo=0, lo_open=True,
+                                doc="a ball faster than this stops the run with a diagnostic")
 
 
 @dataclass(frozen=True)

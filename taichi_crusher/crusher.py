@@ -101,6 +101,7 @@ def build(conf: cfg.CrusherConfig):
         strength = breaker.strengths(d)
     sim.add_balls(x, d / 2, strength=strength)
     sim.engine.exit_z[None] = geo.exit_z
+    sim.engine.max_speed2[None] = n.max_speed_m_s ** 2
     sim.engine.exit_r2[None] = r_open ** 2
     return sim, geo, d, breaker
 

@@ -40,17 +40,19 @@ from .contact import dashpot, linear_law, series
 from .state import ParticleStore
 from .walls import WallSet
 
-OK, PAIR_OVERFLOW, OUT_OF_DOMAIN, NON_FINITE, ESCAPED = 0, 1, 2, 3, 4
+OK, PAIR_OVERFLOW, OUT_OF_DOMAIN, NON_FINITE, ESCAPED, TOO_FAST = 0, 1, 2, 3, 4, 5
 STEP, PRIME, COMPLETE = 0, 1, 2   # cycle modes
 NO_BREAKAGE, Q_CRITERION, FORCE_CRITERION = 0, 1, 2   # breakage criteria (compiled in)
 #: 0-d fields a grown engine takes over (the list state is rebuilt, not copied)
 CARRIED_SCALARS = ("n_alloc", "time", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
-                   "rebuilds", "exit_z", "exit_r2", "exited", "check_breakage")
+                   "rebuilds", "exit_z", "exit_r2", "exited", "check_breakage", "max_speed2")
 MAX_CELLS_PER_BALL, MIN_CELL_CAP = 64, 1 << 18   # grid size cap (cells per ball slot, floor)
 STATUS_TEXT = {OK: "ok", PAIR_OVERFLOW: "neighbour pair capacity exceeded",
                OUT_OF_DOMAIN: "ball left the simulation domain",
                NON_FINITE: "non-finite position or velocity",
-               ESCAPED: "ball fell below the exit plane outside the discharge opening (lost)"}
+               ESCAPED: "ball fell below the exit plane outside the discharge opening (lost)",
+               TOO_FAST: "ball faster than the speed bound (an energy blow-up: check dt, "
+                         "stiffness and the relaxation of fragment overlaps)"}
 
 
 @ti.data_oriented
@@ -104,6 +106,7 @@ class Engine:
         self.exit_z = ti.field(float, ())       # balls whose centre falls below leave (m)
         self.exit_r2 = ti.field(float, ())      # ... if within this squared radius of the z axis
         self.exited = ti.field(ti.i32, ())      # balls that left through the exit
+        self.max_speed2 = ti.field(float, ())   # squared speed bound (m^2/s^2): TOO_FAST
         # breakage: stress sums, candidates (only used when compiled with a criterion)
         nb = c if self.breakage else 1
         self.stress_sum = ti.Matrix.field(3, 3, float, nb)   # sum (x_c - x_p) (x) F (N m)
@@ -132,6 +135,7 @@ class Engine:
         self.gravity[None] = [0.0, 0.0, -9.81]
         self.need_rebuild[None] = 1
         self.exit_z[None] = -np.inf
+        self.max_speed2[None] = np.inf
         self.check_breakage[None] = 1
 
     # ------------------------------------------------------------------ grid
@@ -255,6 +259,9 @@ class Engine:
                     if ti.math.isnan(x).any() or ti.math.isinf(x).any():
                         code = NON_FINITE
                     self.status[None] = code
+                    self.bad_ball[None] = i
+                elif self.p.v[i].norm_sqr() > self.max_speed2[None]:
+                    self.status[None] = TOO_FAST
                     self.bad_ball[None] = i
                 elif x[2] < self.exit_z[None]:
                     if x[0] * x[0] + x[1] * x[1] < self.exit_r2[None]:
@@ -610,6 +617,7 @@ class Engine:
                      "broken_count"):
             getattr(self, name)[None] = 0
         self.exit_z[None] = -np.inf
+        self.max_speed2[None] = np.inf
         self.exit_r2[None] = 0.0
         self.check_breakage[None] = 1
         self.walls.frozen[None] = 0

@@ -35,6 +35,7 @@ def build(conf: cfg.SettleConfig):
         dt=conf.numerics.dt, dt_safety=conf.numerics.dt_safety,
         skin_ratio=conf.numerics.skin_ratio, kernel_mode=conf.numerics.kernel_mode,
         capacity=conf.feed.n)
+    sim.engine.max_speed2[None] = conf.numerics.max_speed_m_s ** 2
     sim.add_balls(x, d / 2)
     return sim
 

@@ -233,3 +233,13 @@ def test_one_sided_revolution_wall_pushes_back_into_the_domain(side, depth):
     else:
         expected = -np.sign(-depth) * kn * (r - abs(depth) * r)
     assert fx == pytest.approx(expected, rel=1e-9)
+
+
+def test_a_ball_faster_than_the_bound_stops_with_a_diagnostic():
+    """numerics.max_speed_m_s: a ball thrown at 80 m/s against a 50 m/s bound stops
+    the run in its first step, naming the ball, the step and the cause."""
+    sim = Simulation(domain=([-1.0] * 3, [1.0] * 3), max_radius=0.01, gravity=NO_GRAVITY)
+    sim.engine.max_speed2[None] = 50.0 ** 2
+    sim.add_balls([[0, 0, 0], [0.5, 0, 0]], 0.005, v=[[0, 0, 0], [80.0, 0, 0]])
+    with pytest.raises(SimulationError, match=r"step 0, .*ball 1 .*faster than the speed bound"):
+        sim.run(steps=10)

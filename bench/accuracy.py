@@ -1,0 +1,117 @@
+"""Accuracy against run time (issue 7): the paper case at full fidelity and cheaper variants.
+
+Each variant is the paper case (configs/paper.yaml: E = 70 GPa, dt safety 0.2,
+f64, grow relaxation) with some keys changed, run over the same replicate
+seeds through the sweep runner (so it resumes: rerun the command to finish).
+For each variant: mean wall time per case, speed-up against the reference, and
+the error of its mean product PSD against the reference's mean: the largest
+difference in cumulative % passing over the sieve series, and the P50 and P80
+differences; set beside the scatter between reference seeds (the largest
+difference in % passing between two reference seeds' curves). Writes
+accuracy.csv and accuracy.png into --out (default results/accuracy).
+
+    python bench/accuracy.py --jobs 2 --variants reference E1 E10 dt04 f32
+"""
+import argparse
+import itertools
+import os
+import time
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from taichi_crusher import sweep
+from taichi_crusher.io import write_csv
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+VARIANTS = {
+    "reference": {},
+    "E10": {"material.youngs_modulus_gpa": 10.0},
+    "E1": {"material.youngs_modulus_gpa": 1.0},
+    "E1_dt04": {"material.youngs_modulus_gpa": 1.0, "numerics.dt_safety": 0.4},
+    "E1_f32": {"material.youngs_modulus_gpa": 1.0, "numerics.precision": "f32"},
+    "E1_parallel": {"material.youngs_modulus_gpa": 1.0, "numerics.kernel_mode": "parallel"},
+    "E1_grow1": {"material.youngs_modulus_gpa": 1.0, "breakage.grow_speed_m_s": 1.0},
+    "dt04": {"numerics.dt_safety": 0.4},
+    "E1_freeze": {"material.youngs_modulus_gpa": 1.0, "breakage.relaxation": "freeze"},
+}
+
+
+def run_variant(name, seeds, out, jobs):
+    path = os.path.join(out, f"{name}.sweep.yaml")
+    spec = {"base": os.path.relpath(os.path.join(ROOT, "configs", "paper.yaml"), out),
+            "seeds": list(seeds), "set": VARIANTS[name]}
+    os.makedirs(out, exist_ok=True)
+    with open(path, "w") as fh:
+        yaml.safe_dump(spec, fh, sort_keys=False)
+    s = sweep.Sweep(path)
+    t0 = time.perf_counter()
+    sweep.run(s, os.path.join(out, name), jobs=jobs, resume=True, progress=False)
+    return time.perf_counter() - t0
+
+
+def load(out, name):
+    folder = os.path.join(out, name)
+    return (pd.read_csv(os.path.join(folder, "summary.csv")),
+            pd.read_csv(os.path.join(folder, "psd.csv")))
+
+
+def curves(psd):
+    return psd.pivot(index="case", columns="sieve_mm", values="product_passing_pct")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--variants", nargs="+", default=["reference", "E1"], choices=list(VARIANTS))
+    p.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3])
+    p.add_argument("--jobs", type=int, default=1)
+    p.add_argument("--out", default=os.path.join(ROOT, "results", "accuracy"))
+    args = p.parse_args()
+    names = ["reference"] + [v for v in args.variants if v != "reference"]
+    for name in names:
+        wall = run_variant(name, args.seeds, args.out, args.jobs)
+        print(f"{name}: done ({wall:.0f} s this call)", flush=True)
+    ref_s, ref_psd = load(args.out, "reference")
+    ok = ~ref_s["stop_reason"].astype(str).str.startswith("error")
+    ref_c = curves(ref_psd).loc[ref_s["case"][ok]]
+    ref_mean = ref_c.mean()
+    scatter = max((float(np.nanmax(np.abs(ref_c.iloc[a] - ref_c.iloc[b])))
+                   for a, b in itertools.combinations(range(len(ref_c)), 2)), default=np.nan)
+    ref_wall = ref_s["wall_time_s"].mean()
+    rows = []
+    for name in names:
+        s, psd = load(args.out, name)
+        good = ~s["stop_reason"].astype(str).str.startswith("error")
+        c = curves(psd).loc[s["case"][good]]
+        rows.append(dict(
+            variant=name, settings=", ".join(f"{k}={v}" for k, v in VARIANTS[name].items())
+            or "paper fidelity", seeds=len(s), failed=int((~good).sum()),
+            wall_s_per_case=s["wall_time_s"].mean(), speedup=ref_wall / s["wall_time_s"].mean(),
+            max_passing_error_pct=float(np.nanmax(np.abs(c.mean() - ref_mean))) if len(c) else np.nan,
+            P50_error_mm=s["P50_mm"][good].mean() - ref_s["P50_mm"][ok].mean(),
+            P80_error_mm=s["P80_mm"][good].mean() - ref_s["P80_mm"][ok].mean(),
+            reference_seed_scatter_pct=scatter,
+            events=s["breakage_events"].mean(), steps=s["steps"].mean()))
+    table = pd.DataFrame(rows)
+    write_csv(table, os.path.join(args.out, "accuracy.csv"))
+    print(table.to_string(index=False))
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for r in rows:
+        ax.scatter(r["speedup"], r["max_passing_error_pct"], label=r["variant"])
+    ax.axhline(scatter, color="k", ls="--", lw=1, label="scatter between reference seeds")
+    ax.axhline(2.0, color="r", ls=":", lw=1, label="2 points passing")
+    ax.set_xscale("log")
+    ax.set_xlabel("speed-up against the reference (wall time per case)")
+    ax.set_ylabel("largest PSD error (% passing)")
+    ax.legend(fontsize=7)
+    ax.grid(True, alpha=0.3)
+    fig.savefig(os.path.join(args.out, "accuracy.png"), dpi=120, bbox_inches="tight")
+
+
+if __name__ == "__main__":
+    main()

@@ -37,7 +37,7 @@ def passing_at(psd, case, size):
     return float(row["product_passing_pct"].iloc[0]) if len(row) else np.nan
 
 
-def table(s, psd, axis, fines_mm=4.0):
+def table(s, psd, axis, fines_mm=5.6):
     s = s.copy()
     s[f"passing_{fines_mm:g}mm"] = [passing_at(psd, c, fines_mm) for c in s["case"]]
     cols = ["P50_mm", "P80_mm", "breakage_events", f"passing_{fines_mm:g}mm"]
@@ -99,7 +99,7 @@ def main():
              ("P80 falls from 200 to 350 rpm", "P80_mm", 200, 350, -1),
              ("more breakage at 350 rpm", "breakage_events", 200, 350, +1)])
     section("Split (Fig. 15): equal split, far fewer fines", "split", "breakage.split",
-            [("fewer fines (passing 4 mm) with the equal split", "passing_4mm", "triple",
+            [("fewer fines (passing 5.6 mm) with the equal split", "passing_5.6mm", "triple",
               "equal", -1)])
     data = load("split")
     if data is not None:

@@ -2,6 +2,8 @@
 # Run one paper sweep into results/<name>/ and write its README (command, commit,
 # machine, wall time, settings) from what the run reports.
 #   bash results/run_sweep.sh css        (configs/sweeps/css.yaml -> results/css/)
+# RERUN_NOTE="why" bash results/run_sweep.sh css: resume a sweep whose failed case
+# folders were removed, appending a record of that to its README.
 set -e
 name=$1
 jobs=${JOBS:-1}
@@ -14,6 +16,21 @@ start=$(date +%s)
 "$py" -m taichi_crusher.cli sweep "$here/configs/sweeps/$name.yaml" --out "$out" --jobs "$jobs" --quiet --resume > "$out.log" 2>&1 || status=$?
 end=$(date +%s)
 "$py" -m taichi_crusher.cli plot "$out" >> "$out.log" 2>&1 || true
+if [ -f "$out/README.md" ] && [ -n "$RERUN_NOTE" ]; then
+  # a resumed sweep (failed cases removed and rerun): say so below the first run's record
+  {
+    echo
+    echo "## Resumed: $RERUN_NOTE"
+    echo
+    echo "Commit: $commit$( [ "$dirty" != 0 ] && echo ' (with uncommitted changes to the package or configs)'); wall time of the resumed part: $((end - start)) s (exit status ${status:-0})."
+    echo
+    echo '```'
+    tail -n 40 "$out.log"
+    echo '```'
+  } >> "$out/README.md"
+  rm -f "$out.log"
+  exit ${status:-0}
+fi
 {
   echo "# Sweep \`$name\`"
   echo

@@ -9,8 +9,9 @@ Procedure (paper, "Simulation procedure"; physics.md §6):
    ``settle.max_time_s`` passes);
 3. wall 2 is deleted and the mantle starts gyrating at the eccentric speed;
 4. a ball whose centre drops below the chamber bottom (``geometry.exit_z``)
-   within the discharge opening leaves and is recorded as product; one falling
-   anywhere else is lost and stops the run with an error;
+   leaves and is recorded as product (the one-sided walls keep balls inside the
+   chamber; one that leaves the domain, e.g. flung over the bin top, stops the
+   run with an error naming it);
 5. the run stops when all feed has left, at ``stop.time_s`` after the mantle
    started, or when no ball has left for ``stop.stall_s`` (a choked chamber,
    reported as such).
@@ -67,10 +68,13 @@ def build(conf: cfg.CrusherConfig):
     z0 = geo.z_top + 0.002
     x = feed.place_in_cylinder(d, (0.0, 0.0), geo.bin_radius, z0, geo.z_top + geo.bin_height,
                                rng, gap=0.05 * d.min())
-    # Discharge opening: below the concave's bottom rim balls still travel outwards
-    # down the 45-degree mantle, so the opening widens by the drop to the exit plane.
+    # Discharge: below the concave's bottom rim balls still travel outwards down the
+    # 45-degree mantle and fly on; the domain reaches well past the rim so that they
+    # cross the exit plane inside it. The one-sided walls keep every ball in the
+    # chamber, so any ball below the exit plane is product; one flung over the bin
+    # top leaves the domain and stops the run.
     r_bot, z_bot = (float(v) for v in geo.concave_profile[0])
-    r_open = r_bot + (z_bot - geo.exit_z) + 2 * d.max()
+    r_open = r_bot + (z_bot - geo.exit_z) + 2 * d.max() + 0.1
     reach = max(r_open, float(np.max(np.abs(geo.box_lo[:2]))), float(np.max(geo.box_hi[:2])))
     reach += d.max()
     lo = (-reach, -reach, min(float(geo.box_lo[2]), geo.exit_z - 2 * d.max()))
@@ -102,7 +106,7 @@ def build(conf: cfg.CrusherConfig):
     sim.add_balls(x, d / 2, strength=strength)
     sim.engine.exit_z[None] = geo.exit_z
     sim.engine.max_speed2[None] = n.max_speed_m_s ** 2
-    sim.engine.exit_r2[None] = r_open ** 2
+    sim.engine.exit_r2[None] = 3 * reach ** 2      # the whole domain width
     return sim, geo, d, breaker
 
 

@@ -1,0 +1,52 @@
+# sweep /tmp/res_wt/configs/sweeps/css.yaml (base /tmp/res_wt/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
+sweep:
+  base: ../fast.yaml
+  mode: product
+  axes:
+    geometry.css_mm:
+    - 12
+    - 14
+    - 16
+    - 18
+  seeds:
+  - 1
+  - 2
+  - 3
+  set: {}
+cases:
+- case: case_000
+  seed: 1
+  geometry.css_mm: 12
+- case: case_001
+  seed: 2
+  geometry.css_mm: 12
+- case: case_002
+  seed: 3
+  geometry.css_mm: 12
+- case: case_003
+  seed: 1
+  geometry.css_mm: 14
+- case: case_004
+  seed: 2
+  geometry.css_mm: 14
+- case: case_005
+  seed: 3
+  geometry.css_mm: 14
+- case: case_006
+  seed: 1
+  geometry.css_mm: 16
+- case: case_007
+  seed: 2
+  geometry.css_mm: 16
+- case: case_008
+  seed: 3
+  geometry.css_mm: 16
+- case: case_009
+  seed: 1
+  geometry.css_mm: 18
+- case: case_010
+  seed: 2
+  geometry.css_mm: 18
+- case: case_011
+  seed: 3
+  geometry.css_mm: 18

@@ -38,7 +38,11 @@ def passing_at(psd, case, size):
 
 
 def table(s, psd, axis, fines_mm=5.6):
-    s = s.copy()
+    """Per setting: mean [min, max] over the seeds whose run completed (failed
+    runs' partial products are left out and counted)."""
+    failed = s["stop_reason"].astype(str).str.startswith("error")
+    n_failed = s[failed].groupby(axis).size()
+    s = s[~failed].copy()
     s[f"passing_{fines_mm:g}mm"] = [passing_at(psd, c, fines_mm) for c in s["case"]]
     cols = ["P50_mm", "P80_mm", "breakage_events", f"passing_{fines_mm:g}mm"]
     g = s.groupby(axis)[cols]
@@ -47,8 +51,7 @@ def table(s, psd, axis, fines_mm=5.6):
     for c in cols:
         out[c] = [f"{m:.2f} [{a:.2f}, {b:.2f}]" for m, a, b in zip(mean[c], lo[c], hi[c])]
     out["seeds"] = g.size()
-    ok = s["stop_reason"].astype(str).str.startswith("error")
-    out["failed"] = s[ok].groupby(axis).size().reindex(out.index, fill_value=0)
+    out["failed"] = n_failed.reindex(out.index, fill_value=0)
     return out, mean, hi - lo
 
 
@@ -73,7 +76,8 @@ def main():
              "every number below is read from them. Cells: mean over replicate seeds "
              "[lowest, highest]. Scatter = the larger seed range (highest - lowest) of the "
              "two settings compared; an effect counts as reproduced when it has the paper's "
-             "sign and is larger than that scatter.", ""]
+             "sign and is larger than that scatter. Runs that failed (stopped with an "
+             "error) are counted in 'failed' and left out of the statistics.", ""]
 
     def section(title, name, axis, checks):
         data = load(name)
@@ -104,7 +108,8 @@ def main():
     data = load("split")
     if data is not None:
         s, psd = data
-        coarse = psd[psd["sieve_mm"] > 6.0].merge(s[["case", "breakage.split"]], on="case")
+        done = s[~s["stop_reason"].astype(str).str.startswith("error")]
+        coarse = psd[psd["sieve_mm"] > 6.0].merge(done[["case", "breakage.split"]], on="case")
         m = coarse.groupby(["breakage.split", "sieve_mm"])["product_passing_pct"].mean().unstack(0)
         lines.extend([f"- above 6 mm the mean curves differ by at most "
                       f"{float(np.nanmax(np.abs(m['triple'] - m['equal']))):.2f} % passing "

@@ -1,7 +1,8 @@
 """Figures of a sweep folder (matplotlib, PNG): cumulative PSD curves in the style
 of the paper's figures 13-20 (% passing against size, log axis), one curve per
 setting, the band between the lowest and highest replicate seed where a
-setting has several; and P50 / P80 against the swept value for one-axis sweeps."""
+setting has several; and P50 / P80 against the swept value for one-axis sweeps.
+Runs that stopped with an error (their product is partial) are left out."""
 import os
 
 import numpy as np
@@ -10,6 +11,9 @@ import yaml
 
 
 def _groups(summary, axes):
+    """(label, cases) per setting, over the cases whose run completed."""
+    failed = summary["stop_reason"].astype(str).str.startswith("error")
+    summary = summary[~failed]
     if not axes:
         return [("all cases", summary["case"].tolist())]
     out = []
@@ -56,7 +60,8 @@ def plot_sweep(folder):
     written.append(path)
     if len(axes) == 1 and pd.api.types.is_numeric_dtype(summary[axes[0]]):
         fig, ax = plt.subplots(figsize=(6, 4))
-        g = summary.groupby(axes[0])
+        done = summary[~summary["stop_reason"].astype(str).str.startswith("error")]
+        g = done.groupby(axes[0])
         for col in ("P50_mm", "P80_mm"):
             mean, lo, hi = g[col].mean(), g[col].min(), g[col].max()
             ax.errorbar(mean.index, mean, yerr=[mean - lo, hi - mean], marker="o", capsize=3,

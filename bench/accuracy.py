@@ -68,11 +68,16 @@ def main():
     p.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3])
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--out", default=os.path.join(ROOT, "results", "accuracy"))
+    p.add_argument("--compare-only", action="store_true",
+                   help="run nothing; compare the variants whose sweeps are complete")
     args = p.parse_args()
     names = ["reference"] + [v for v in args.variants if v != "reference"]
-    for name in names:
-        wall = run_variant(name, args.seeds, args.out, args.jobs)
-        print(f"{name}: done ({wall:.0f} s this call)", flush=True)
+    if args.compare_only:
+        names = [n for n in names if os.path.exists(os.path.join(args.out, n, "summary.csv"))]
+    else:
+        for name in names:
+            wall = run_variant(name, args.seeds, args.out, args.jobs)
+            print(f"{name}: done ({wall:.0f} s this call)", flush=True)
     ref_s, ref_psd = load(args.out, "reference")
     ok = ~ref_s["stop_reason"].astype(str).str.startswith("error")
     ref_c = curves(ref_psd).loc[ref_s["case"][ok]]

@@ -78,7 +78,9 @@ def build(conf: cfg.CrusherConfig):
     reach = max(r_open, float(np.max(np.abs(geo.box_lo[:2]))), float(np.max(geo.box_hi[:2])))
     reach += d.max()
     lo = (-reach, -reach, min(float(geo.box_lo[2]), geo.exit_z - 2 * d.max()))
-    hi = (reach, reach, float(geo.box_hi[2]))
+    # headroom above the bin: balls nudged upwards there (a fragment growing into
+    # place pushes its neighbours) fall back instead of leaving the domain
+    hi = (reach, reach, float(geo.box_hi[2]) + 0.2)
     sim = Simulation(
         domain=(lo, hi), walls=wall_list, max_radius=d.max() / 2,
         material=Material(conf.material.density, conf.material.youngs_modulus_gpa * 1e9,
@@ -139,23 +141,12 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
     sim.prime()
     mantle = sim.wall_index("mantle")
 
-    # settle on wall 2
-    g0 = sim.energy()["gravity"]
-    while sim.time < conf.settle.max_time_s:
-        sim.run(duration=min(0.02, conf.settle.max_time_s - sim.time), on_breakage=breaker)
-        e = sim.energy()
-        released = g0 - e["gravity"]
-        if released > 0 and e["kinetic"] + e["rotational"] < conf.settle.kinetic_ratio * released:
-            break
-    settled_at = sim.time
-    progress(f"settled on wall 2 at t = {settled_at:.3f} s; deleting wall 2, starting the mantle")
-    sim.delete_wall("wall2")
-    sim.engine.walls.set_gyration(mantle, t_start=settled_at)
-
     recorded = set()
     product = []
     rows = []
-    last_exit = settled_at
+    last_exit = 0.0
+    settled_at = None
+    failure = None
     stop = "time limit"
 
     def collect():
@@ -185,10 +176,23 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
                          mantle_power_w=power))
         return int(np.sum(act))
 
-    record()
-    t_end = settled_at + conf.stop.time_s
-    failure = None
     try:
+        # settle on wall 2
+        g0 = sim.energy()["gravity"]
+        while sim.time < conf.settle.max_time_s:
+            sim.run(duration=min(0.02, conf.settle.max_time_s - sim.time), on_breakage=breaker)
+            e = sim.energy()
+            released = g0 - e["gravity"]
+            moving = e["kinetic"] + e["rotational"]
+            if released > 0 and moving < conf.settle.kinetic_ratio * released:
+                break
+        settled_at = last_exit = sim.time
+        progress(f"settled on wall 2 at t = {settled_at:.3f} s; deleting wall 2, "
+                 f"starting the mantle")
+        sim.delete_wall("wall2")
+        sim.engine.walls.set_gyration(mantle, t_start=settled_at)
+        record()
+        t_end = settled_at + conf.stop.time_s
         while True:
             sim.run(duration=min(conf.output.every_s, t_end - sim.time), on_breakage=breaker)
             left = record()
@@ -208,6 +212,8 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
         failure = exc
         stop = f"error: {exc}"
         collect()
+        if settled_at is None:            # failed while settling on wall 2
+            settled_at = sim.time
 
     b = sim.balls()
     retained = pd.DataFrame(dict(id=b["ident"], diameter_mm=2e3 * b["radius"], mass_kg=b["mass"],

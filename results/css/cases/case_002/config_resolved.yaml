@@ -52,6 +52,7 @@ numerics:
   arch: cpu
   precision: f64
   threads: null
+  max_speed_m_s: 50.0
 settle:
   max_time_s: 0.3
   kinetic_ratio: 0.001

@@ -9,9 +9,9 @@ Procedure (paper, "Simulation procedure"; physics.md §6):
    ``settle.max_time_s`` passes);
 3. wall 2 is deleted and the mantle starts gyrating at the eccentric speed;
 4. a ball whose centre drops below the chamber bottom (``geometry.exit_z``)
-   leaves and is recorded as product (the one-sided walls and a lid on the bin
-   keep balls inside the machine; one that leaves the domain all the same stops
-   the run with an error naming it);
+   leaves and is recorded as product (the one-sided walls, a lid on the bin and
+   a housing around the chamber keep balls inside the machine; one that leaves
+   the domain all the same stops the run with an error naming it);
 5. the run stops when all feed has left, at ``stop.time_s`` after the mantle
    started, or when no ball has left for ``stop.stall_s`` (a choked chamber,
    reported as such).
@@ -61,11 +61,6 @@ def build(conf: cfg.CrusherConfig):
                                             gamma=motion["gamma"], w_ecc=w_ecc, w_spin=w_spin,
                                             phase=motion["phase"], t_start=math.inf)
         wall_list.append(walls.Revolution(kn=c.wall_stiffness, friction=c.wall_friction, **kw))
-    # a lid on the feed bin (a full hopper above it): balls thrown upwards by breakage
-    # in the bin stay in the machine instead of spilling over the rim
-    wall_list.append(walls.Plane(name="lid", point=(0.0, 0.0, geo.z_top + geo.bin_height),
-                                 normal=(0.0, 0.0, -1.0), kn=c.wall_stiffness,
-                                 friction=c.wall_friction))
 
     rng = np.random.default_rng(conf.feed.seed)
     d = feed.uniform_diameters(conf.feed.n, conf.feed.d_min_mm * 1e-3, conf.feed.d_max_mm * 1e-3,
@@ -75,8 +70,9 @@ def build(conf: cfg.CrusherConfig):
                                rng, gap=0.05 * d.min())
     # Discharge: below the concave's bottom rim balls still travel outwards down the
     # 45-degree mantle and fly on; the domain reaches well past the rim so that they
-    # cross the exit plane inside it. The one-sided walls and the bin's lid keep
-    # every ball in the machine, so any ball below the exit plane is product.
+    # cross the exit plane inside it. The one-sided walls, the bin's lid and the
+    # housing keep every ball in the machine, so any ball below the exit plane is
+    # product.
     r_bot, z_bot = (float(v) for v in geo.concave_profile[0])
     r_open = r_bot + (z_bot - geo.exit_z) + 2 * d.max() + 0.1
     reach = max(r_open, float(np.max(np.abs(geo.box_lo[:2]))), float(np.max(geo.box_hi[:2])))
@@ -85,6 +81,17 @@ def build(conf: cfg.CrusherConfig):
     # headroom above the bin: balls nudged upwards there (a fragment growing into
     # place pushes its neighbours) fall back instead of leaving the domain
     hi = (reach, reach, float(geo.box_hi[2]) + 0.2)
+    # the rest of the machine: a lid on the feed bin (a full hopper above it) and a
+    # housing around the chamber, from below the exit plane to the concave top, so
+    # balls thrown upwards in the bin or sideways out of the discharge stay in the
+    # machine and fall to the exit plane
+    wall_list.append(walls.Plane(name="lid", point=(0.0, 0.0, geo.z_top + geo.bin_height),
+                                 normal=(0.0, 0.0, -1.0), kn=c.wall_stiffness,
+                                 friction=c.wall_friction))
+    r_house = r_bot + 2 * d.max()
+    wall_list.append(walls.Revolution(
+        name="housing", profile=[(r_house, lo[2]), (r_house, geo.z_top)], side=1,
+        kn=c.wall_stiffness, friction=c.wall_friction))
     sim = Simulation(
         domain=(lo, hi), walls=wall_list, max_radius=d.max() / 2,
         material=Material(conf.material.density, conf.material.youngs_modulus_gpa * 1e9,

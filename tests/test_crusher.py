@@ -83,7 +83,7 @@ def test_ball_on_the_static_mantle_cone(mu, rolls):
 
 def test_flow_through_of_a_feed_finer_than_css(tmp_path):
     """Breakage off, feed 6-10 mm through CSS 15 mm: every ball exits, none is lost,
-    the product PSD equals the feed PSD exactly and the mass balance closes."""
+    the product PSD equals the feed PSD to round-off and the mass balance closes."""
     conf = crusher_config(feed={"n": 60, "d_min_mm": 6, "d_max_mm": 10, "seed": 4},
                           stop={"time_s": 3.0, "stall_s": 0.5})
     s = crusher.run(conf, tmp_path, progress=lambda m: None)
@@ -91,7 +91,8 @@ def test_flow_through_of_a_feed_finer_than_css(tmp_path):
     assert s["product_balls"] == 60 and s["retained_balls"] == 0
     assert abs(s["mass_balance_error"]) <= 1e-12
     psd = pd.read_csv(tmp_path / "psd.csv")
-    np.testing.assert_array_equal(psd["product_passing_pct"], psd["feed_passing_pct"])
+    np.testing.assert_allclose(psd["product_passing_pct"], psd["feed_passing_pct"], rtol=1e-12,
+                               atol=1e-12)          # sums in another order: round-off
     product = pd.read_csv(tmp_path / "product.csv")
     assert sorted(product["id"]) == list(range(60))
     ts = pd.read_csv(tmp_path / "timeseries.csv")

@@ -51,12 +51,18 @@ def table(s, psd, axis, fines_mm=8.0):
     for c in cols:
         out[c] = [f"{m:.2f} [{a:.2f}, {b:.2f}]" for m, a, b in zip(mean[c], lo[c], hi[c])]
     out["seeds"] = g.size()
+    out = out.reindex(sorted(set(out.index) | set(n_failed.index)))
+    out = out.fillna({c: "-" for c in cols}).fillna({"seeds": 0})
+    out["seeds"] = out["seeds"].astype(int)
     out["failed"] = n_failed.reindex(out.index, fill_value=0)
     return out, mean, hi - lo
 
 
 def trend(mean, scatter, col, a, b):
-    """Difference mean[b] - mean[a] of column col, and the scatter it is set against."""
+    """Difference mean[b] - mean[a] of column col, and the scatter it is set against
+    (NaN when every run of a or b failed)."""
+    if a not in mean.index or b not in mean.index:
+        return np.nan, np.nan
     diff = float(mean.loc[b, col] - mean.loc[a, col])
     noise = float(max(scatter.loc[a, col], scatter.loc[b, col]))
     return diff, noise
@@ -65,7 +71,7 @@ def trend(mean, scatter, col, a, b):
 def verdict(diff, noise, sign):
     """sign +1 / -1: the paper's direction; 0: the paper finds no (or little) effect."""
     if np.isnan(diff):
-        return "no data"
+        return "no data: every run of one of the two settings failed"
     if sign == 0:
         return ("reproduced: no effect larger than the seed scatter" if abs(diff) <= noise
                 else "not reproduced: an effect larger than the seed scatter")

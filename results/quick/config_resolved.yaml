@@ -15,13 +15,13 @@ motion:
   spin: paper
   spin_rpm: 0.0
 feed:
-  n: 100
-  d_min_mm: 6.0
-  d_max_mm: 10.0
+  n: 200
+  d_min_mm: 14.0
+  d_max_mm: 28.0
   seed: 1
 material:
   density: 2650.0
-  youngs_modulus_gpa: 70.0
+  youngs_modulus_gpa: 1.0
   stiffness_ratio: 1.0
 contact:
   damping_ratio: 0.11
@@ -30,7 +30,7 @@ contact:
   wall_stiffness: 10000000000000.0
   local_damping: 0.0
 breakage:
-  enabled: false
+  enabled: true
   criterion: q
   split: triple
   sigma0_ref_mpa: 18.2
@@ -38,9 +38,11 @@ breakage:
   size_exponent_b: -1.1
   weibull_modulus: 2.65
   d_min_mm: 4.0
-  relaxation: freeze
+  relaxation: grow
   freeze_tolerance: 0.01
   freeze_max_cycles: 5000
+  freeze_energy_tolerance: 0.0001
+  grow_speed_m_s: 0.5
   seed: 7
 numerics:
   dt: null
@@ -50,6 +52,7 @@ numerics:
   arch: cpu
   precision: f64
   threads: null
+  max_speed_m_s: 50.0
 settle:
   max_time_s: 0.3
   kinetic_ratio: 0.001

@@ -53,9 +53,17 @@ def build(conf: cfg.CrusherConfig):
     motion = geo.mantle_motion(w_ecc, w_spin)
     c = conf.contact
     bc = conf.breakage
+    d_max = conf.feed.d_max_mm * 1e-3
+    r_bot, z_bot = (float(v) for v in geo.concave_profile[0])
+    r_house = r_bot + 2 * d_max           # the housing around the chamber (below)
     wall_list = []
     for wp in geometry.revolution_walls(geo):
         kw = wp.revolution_kwargs()
+        if wp.name == "concave":
+            # a flange from the concave's bottom rim out to the housing closes the space
+            # behind the concave: a ball thrown out of the discharge cannot get behind
+            # the one-sided concave (which would push it through with overlap r + depth)
+            kw["profile"] = [(r_house, z_bot)] + kw["profile"]
         if wp.moving:
             kw["gyration"] = walls.Gyration(pivot=motion["pivot"], h=motion["h"],
                                             gamma=motion["gamma"], w_ecc=w_ecc, w_spin=w_spin,
@@ -73,7 +81,6 @@ def build(conf: cfg.CrusherConfig):
     # cross the exit plane inside it. The one-sided walls, the bin's lid and the
     # housing keep every ball in the machine, so any ball below the exit plane is
     # product.
-    r_bot, z_bot = (float(v) for v in geo.concave_profile[0])
     r_open = r_bot + (z_bot - geo.exit_z) + 2 * d.max() + 0.1
     reach = max(r_open, float(np.max(np.abs(geo.box_lo[:2]))), float(np.max(geo.box_hi[:2])))
     reach += d.max()
@@ -88,7 +95,6 @@ def build(conf: cfg.CrusherConfig):
     wall_list.append(walls.Plane(name="lid", point=(0.0, 0.0, geo.z_top + geo.bin_height),
                                  normal=(0.0, 0.0, -1.0), kn=c.wall_stiffness,
                                  friction=c.wall_friction))
-    r_house = r_bot + 2 * d.max()
     wall_list.append(walls.Revolution(
         name="housing", profile=[(r_house, lo[2]), (r_house, geo.z_top)], side=1,
         kn=c.wall_stiffness, friction=c.wall_friction))

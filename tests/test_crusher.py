@@ -138,7 +138,7 @@ def test_crusher_walls_push_balls_into_the_chamber(name, depth):
     s = sim.engine.wall_kinematics(k, 0.0, [0.0, 0.0, 0.0]).to_numpy()
     origin, frame = s[:3], s[3:12].reshape(3, 3)
     prof = np.array(sim.engine.walls.specs[k].profile)
-    seg = 1 if name == "mantle" else 0                    # frustum / lower parallel zone
+    seg = 1                      # mantle: the frustum; concave: the lower parallel zone
     a, b = prof[seg], prof[seg + 1]
     t = (b - a) / np.linalg.norm(b - a)
     side = 1 if name == "concave" else -1

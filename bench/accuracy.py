@@ -79,7 +79,7 @@ def main():
             wall = run_variant(name, args.seeds, args.out, args.jobs)
             print(f"{name}: done ({wall:.0f} s this call)", flush=True)
     ref_s, ref_psd = load(args.out, "reference")
-    ok = ~ref_s["stop_reason"].astype(str).str.startswith("error")
+    ok = ~sweep.failed(ref_s)
     ref_c = curves(ref_psd).loc[ref_s["case"][ok]]
     ref_mean = ref_c.mean()
     scatter = max((float(np.nanmax(np.abs(ref_c.iloc[a] - ref_c.iloc[b])))
@@ -88,7 +88,7 @@ def main():
     rows = []
     for name in names:
         s, psd = load(args.out, name)
-        good = ~s["stop_reason"].astype(str).str.startswith("error")
+        good = ~sweep.failed(s)
         c = curves(psd).loc[s["case"][good]]
         rows.append(dict(
             variant=name, settings=", ".join(f"{k}={v}" for k, v in VARIANTS[name].items())

@@ -13,6 +13,8 @@ import os
 import numpy as np
 import pandas as pd
 
+from taichi_crusher import sweep
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
@@ -40,7 +42,7 @@ def passing_at(psd, case, size):
 def table(s, psd, axis, fines_mm=8.0):
     """Per setting: mean [min, max] over the seeds whose run completed (failed
     runs' partial products are left out and counted)."""
-    failed = s["stop_reason"].astype(str).str.startswith("error")
+    failed = sweep.failed(s)
     n_failed = s[failed].groupby(axis).size()
     s = s[~failed].copy()
     s[f"passing_{fines_mm:g}mm"] = [passing_at(psd, c, fines_mm) for c in s["case"]]
@@ -118,7 +120,7 @@ def main():
     data = load("split")
     if data is not None:
         s, psd = data
-        done = s[~s["stop_reason"].astype(str).str.startswith("error")]
+        done = s[~sweep.failed(s)]
         coarse = psd[psd["sieve_mm"] > 6.0].merge(done[["case", "breakage.split"]], on="case")
         m = coarse.groupby(["breakage.split", "sieve_mm"])["product_passing_pct"].mean().unstack(0)
         lines.extend([f"- above 6 mm the mean curves differ by at most "

@@ -165,7 +165,6 @@ class Breaker:
                                 z_m=float(data["x"][slot][2]), n_fragments=k,
                                 generation=int(data["generation"][slot])))
         arrays = {k: np.concatenate(v) for k, v in new.items()}
-        sim.deactivate(slots)
         n_new = len(arrays["mass"])
         extra = dict(grow0=arrays["grow0"], birth_time=np.full(n_new, t),
                      relax_until=np.full(n_new, t))
@@ -173,8 +172,9 @@ class Breaker:
             extra["relax_until"] += (1.0 - arrays["grow0"]) * arrays["radius"] / self.grow_speed
         fresh = sim.add_balls(arrays["x"], arrays["radius"], v=arrays["v"], w=arrays["w"],
                               mass=arrays["mass"], generation=arrays["generation"],
-                              strength=self.strengths(2 * arrays["radius"]), extra=extra)
-        idents = sim.engine.p.to_numpy(sim.n)["ident"][fresh]
+                              strength=self.strengths(2 * arrays["radius"]), extra=extra,
+                              replace=slots)
+        idents = sim.engine.p.ident.to_numpy()[fresh]
         start = 0
         for ev in parents:
             k = ev["n_fragments"]

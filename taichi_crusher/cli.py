@@ -51,7 +51,7 @@ def _sweep(args):
     except cfg.ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    failed = summary[summary["stop_reason"].astype(str).str.startswith("error")]
+    failed = summary[sweep.failed(summary)]
     cols = [c for c in ("case", *sw.axes, "seed", "stop_reason", "P50_mm", "P80_mm",
                         "breakage_events", "wall_time_s") if c in summary]
     print(summary[cols].to_string(index=False))

@@ -9,11 +9,11 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from .sweep import failed
+
 
 def _groups(summary, axes):
-    """(label, cases) per setting, over the cases whose run completed."""
-    failed = summary["stop_reason"].astype(str).str.startswith("error")
-    summary = summary[~failed]
+    """(label, cases) per setting."""
     if not axes:
         return [("all cases", summary["case"].tolist())]
     out = []
@@ -32,7 +32,8 @@ def plot_sweep(folder):
     for name in ("summary.csv", "psd.csv", "sweep_resolved.yaml"):
         if not os.path.exists(os.path.join(folder, name)):
             raise FileNotFoundError(f"{folder}: no {name}; is this a sweep output folder?")
-    summary = pd.read_csv(os.path.join(folder, "summary.csv"))
+    table = pd.read_csv(os.path.join(folder, "summary.csv"))
+    summary = table[~failed(table)]              # completed runs only
     psd = pd.read_csv(os.path.join(folder, "psd.csv"))
     with open(os.path.join(folder, "sweep_resolved.yaml")) as fh:
         axes = list((yaml.safe_load(fh)["sweep"].get("axes") or {}).keys())
@@ -46,7 +47,7 @@ def plot_sweep(folder):
         if len(cases) > 1:
             ax.fill_between(sieves, np.nanmin(curves, axis=0), np.nanmax(curves, axis=0),
                             color=line.get_color(), alpha=0.2)
-    feed = psd[psd["case"] == summary["case"].iloc[0]]
+    feed = psd[psd["case"] == table["case"].iloc[0]]
     ax.semilogx(feed["sieve_mm"], feed["feed_passing_pct"], "k--", lw=1, label="feed")
     ax.set_xlabel("size (mm)")
     ax.set_ylabel("cumulative passing (% by mass)")
@@ -60,8 +61,7 @@ def plot_sweep(folder):
     written.append(path)
     if len(axes) == 1 and pd.api.types.is_numeric_dtype(summary[axes[0]]):
         fig, ax = plt.subplots(figsize=(6, 4))
-        done = summary[~summary["stop_reason"].astype(str).str.startswith("error")]
-        g = done.groupby(axes[0])
+        g = summary.groupby(axes[0])
         for col in ("P50_mm", "P80_mm"):
             mean, lo, hi = g[col].mean(), g[col].min(), g[col].max()
             ax.errorbar(mean.index, mean, yerr=[mean - lo, hi - mean], marker="o", capsize=3,

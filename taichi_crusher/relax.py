@@ -69,7 +69,7 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
     """
     e = sim.engine
     saved = e.p.to_numpy(sim.n)
-    scalars = dict(time=sim.time, steps=int(e.steps_done[None]), dt=float(e.dt[None]),
+    scalars = dict(time=sim.time, steps=int(e.steps_done[None]),
                    gravity=e.gravity[None].to_numpy(), beta_n=float(e.beta_n[None]),
                    beta_s=float(e.beta_s[None]), alpha=float(e.alpha[None]))
     frozen = {k: v.copy() for k, v in saved.items()}
@@ -96,7 +96,6 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
         sim._primed = False          # a pair overflow in prime() grows the engine and re-primes
         e.prime()
         sim._check()
-        cycles = 0
         birth = float(saved["birth_time"][fresh[0]])
         residual = sim.engine.max_fresh_overlap(birth)
         start = sim.energy()

@@ -123,12 +123,14 @@ class Simulation:
         return float(self.engine.dt[None])
 
     def add_balls(self, x, radius, v=None, w=None, material=None, strength=None, mass=None,
-                  generation=None, extra=None):
+                  generation=None, extra=None, replace=None):
         """Append balls (centres x (n, 3) m, radii (n,) m, optional velocities).
 
         mass: given masses (kg; default density x volume), so that fragments carry
         exactly their share of the parent's mass. extra: further per-ball columns
-        of the store by name (e.g. grow0, relax_until). Returns the new slots.
+        of the store by name (e.g. grow0, relax_until). replace: slots taken out of
+        the scene in the same pass (parents replaced by these fragments; they are
+        not product). Returns the new slots.
         """
         x = np.atleast_2d(np.asarray(x, float))
         radius = np.broadcast_to(np.asarray(radius, float), (len(x),)).copy()
@@ -141,6 +143,8 @@ class Simulation:
                              f"{self.max_radius} m")
         mat = material or self.material
         old = self.engine.p.to_numpy(self.n)
+        if replace is not None:
+            old["active"][np.asarray(replace, int)] = 0
         k = len(x)
         new = {
             "x": x, "v": np.zeros((k, 3)) if v is None else np.asarray(v, float).reshape(k, 3),
@@ -175,13 +179,6 @@ class Simulation:
         self.engine.n_alloc[None] = total
         self._primed = False
         return np.arange(total - k, total)
-
-    def deactivate(self, slots):
-        """Take balls out of the scene (replaced by fragments); they are not product."""
-        data = self.engine.p.to_numpy(self.n)
-        data["active"][np.asarray(slots, int)] = 0
-        self.engine.p.from_numpy(data)
-        self._primed = False
 
     def balls(self):
         """Active balls as a dict of numpy arrays."""

@@ -145,6 +145,11 @@ def run_case(data, case_dir, progress=None):
         raise RuntimeError(f"{case_dir}: {exc}") from exc
 
 
+def failed(summary):
+    """Boolean mask of the summary rows whose run stopped with an error."""
+    return summary["stop_reason"].astype(str).str.startswith("error")
+
+
 def _case_dir(out, case):
     return os.path.join(out, "cases", case["case"])
 

@@ -153,6 +153,7 @@ def percentile_size(sieves, pct, target):
 def run(conf: cfg.CrusherConfig, out_dir, progress=print):
     """Run the procedure above; writes the output files and returns the summary row."""
     started = wallclock.time()
+    cpu_started = wallclock.process_time()
     sim, geo, d, breaker = build(conf)
     feed_mass = float(np.sum(sim.balls()["mass"]))
     sim.prime()
@@ -268,6 +269,7 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
         freezes_unrelaxed=breaker.freezes_unrelaxed if breaker else 0,
         final_balls=len(retained),
         steps=sim.steps, dt_s=sim.dt, wall_time_s=wallclock.time() - started,
+        cpu_time_s=wallclock.process_time() - cpu_started,
         css_measured_mm=geo.css_measured * 1e3, oss_measured_mm=geo.oss_measured * 1e3)
     io.write_csv(prod, f"{out_dir}/product.csv")
     io.write_csv(psd, f"{out_dir}/psd.csv")

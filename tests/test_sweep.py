@@ -18,7 +18,7 @@ SUMMARY_COLUMNS = ["case", "geometry.css_mm", "seed", "stop_reason", "feed_mass_
                    "product_mass_kg", "retained_mass_kg", "mass_balance_error", "breakage_events",
                    "final_balls", "P10_mm", "P50_mm", "P80_mm", "reduction_ratio",
                    "throughput_t_h", "mantle_power_w", "simulated_time_s", "steps", "dt_s",
-                   "freeze_cycles", "wall_time_s"]
+                   "freeze_cycles", "wall_time_s", "cpu_time_s"]
 CASE_FILES = ["product.csv", "psd.csv", "events.csv", "timeseries.csv", "retained.csv",
               "summary.csv", "config_resolved.yaml"]
 
@@ -27,7 +27,7 @@ def tables(folder):
     """The sweep's tables, wall-clock columns dropped (they differ run to run)."""
     out = {name: pd.read_csv(os.path.join(folder, name))
            for name in ("summary.csv", "psd.csv", "psd_wide.csv", "events.csv")}
-    out["summary.csv"] = out["summary.csv"].drop(columns=["wall_time_s"])
+    out["summary.csv"] = out["summary.csv"].drop(columns=["wall_time_s", "cpu_time_s"])
     return out
 
 

@@ -10,10 +10,18 @@ A run that fails is recorded with its error, not hidden.
 --bed: taichi_crusher.bed with --bed-balls balls crushed until it holds more
 than --bed-target balls: events, balls, mass error, wall time.
 
-Prints each row and writes breakage_crusher.csv / breakage_bed.csv into --out.
+--energy: the energy each relaxation method injects when one ball breaks in
+a packing (taichi_crusher.bed.relaxation_energy: conservative scene, so the
+change of total energy is the split's), at E = 1 and 70 GPa, grow at three
+speeds: injected energy, the kinetic energy left, and the scale of the parent's
+strain energy at failure between platens.
+
+Prints each row and writes breakage_crusher.csv / breakage_bed.csv /
+relaxation_energy.csv into --out.
 
     python bench/breakage.py --crusher --youngs-gpa 1 --relaxations grow freeze --out bench/results
     python bench/breakage.py --bed --out bench/results
+    python bench/breakage.py --energy --out bench/results
 """
 import argparse
 import os
@@ -83,6 +91,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--crusher", action="store_true")
     p.add_argument("--bed", action="store_true")
+    p.add_argument("--energy", action="store_true")
     p.add_argument("--relaxations", nargs="+", default=["grow", "freeze"],
                    choices=breakage.RELAXATIONS)
     p.add_argument("--youngs-gpa", type=float, default=1.0)
@@ -97,6 +106,20 @@ def main():
             rows.append(crusher_case(relaxation, args.youngs_gpa, args.out, args.time_s))
             print(rows[-1], flush=True)
         write_csv(pd.DataFrame(rows), os.path.join(args.out, "breakage_crusher.csv"))
+    if args.energy:
+        rows = []
+        for youngs in (1e9, 70e9):
+            for relaxation, speed in (("none", 0.5), ("freeze", 0.5), ("grow", 0.25),
+                                      ("grow", 0.5), ("grow", 1.0)):
+                t0 = time.perf_counter()
+                r = bed.relaxation_energy(relaxation, youngs_modulus=youngs, grow_speed=speed)
+                r.update(grow_speed_m_s=speed if relaxation == "grow" else None,
+                         injected_over_reference=r["injected_j"] / r["reference_j"],
+                         wall_time_s=time.perf_counter() - t0, commit=commit())
+                print(r, flush=True)
+                rows.append(r)
+        os.makedirs(args.out, exist_ok=True)
+        write_csv(pd.DataFrame(rows), os.path.join(args.out, "relaxation_energy.csv"))
     if args.bed:
         r = bed.crush_bed(n=args.bed_balls, box=0.3, max_balls=args.bed_target,
                           platen_speed=2.0, d_min=0.004, solids=0.3, max_strain=0.9,

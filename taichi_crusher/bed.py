@@ -83,3 +83,69 @@ def crush_bed(n=300, d_range=(0.010, 0.016), box=0.1, youngs_modulus=1e8, platen
                 steps=sim.steps, dt_s=sim.dt, freezes=breaker.freezes,
                 freeze_cycles=breaker.freeze_cycles, freezes_unrelaxed=breaker.freezes_unrelaxed,
                 wall_time_s=wallclock.time() - started, generations=int(np.max(final["generation"])))
+
+
+def relaxation_energy(relaxation, youngs_modulus=70e9, n=60, d_range=(0.012, 0.018), box=0.05,
+                      grow_speed=0.5, split="triple", seed=1, settle_time=0.15, after=0.01):
+    """Energy a relaxation method injects when one ball breaks inside a packing.
+
+    The scene is conservative, so what changes the energy is the breakage alone:
+    ``n`` frictionless balls settle in a closed box (dashpots on, gravity on),
+    gravity is switched off and the bed comes to rest (dashpots on), then the
+    dashpots are switched off. The ball nearest the bed's centre is split (its
+    stress set to a compression along z, fragments unbreakable) with
+    ``relaxation``, and the bed runs for the relaxation (a grow fragment's
+    relax_until) plus ``after`` seconds. With no dashpots, no friction and no
+    gravity the total energy (kinetic + rotational + strain) is conserved by
+    the integrator to ~1e-4 relative (tests/test_engine.py), so
+    ``injected_j`` = total energy at the end - total energy before the split is
+    what the split and its relaxation added (the parent's own strain energy is
+    ~0 in a bed at rest). 'none' injects the overlap energy of fragments placed
+    inside their parent, 'freeze' the overlaps it leaves at the real stiffness
+    (its own kinetic energy is discarded), 'grow' the work of growing fragments
+    against their neighbours. ``reference_j`` sets a scale: the strain energy the
+    parent held when it failed between platens (two wall contacts, force
+    sigma0(d) d^2 with Table 4's median strength; physics.md §3).
+    """
+    rng = np.random.default_rng(seed)
+    d = feed.uniform_diameters(n, d_range[0], d_range[1], rng)
+    height = float(np.sum(math.pi / 6 * d ** 3)) / (0.3 * box * box)
+    x = feed.place_in_box(d, [0.0, 0.0, 0.0], [box, box, height], rng)
+    margin = 2 * d_range[1]
+    sim = Simulation(domain=([-margin] * 3, [box + margin, box + margin, height + margin]),
+                     walls=walls.box([0.0] * 3, [box, box, height], friction=0.0),
+                     max_radius=d_range[1] / 2, material=Material(youngs_modulus=youngs_modulus),
+                     contact=Contact(damping_ratio=0.5, friction=0.0), capacity=4 * n,
+                     breakage=Q_CRITERION, kernel_mode="serial",
+                     local_damping=relaxation == "freeze", grow=relaxation == "grow")
+    breaker = breakage.Breaker(kind=split, relaxation=relaxation, grow_speed=grow_speed,
+                               sigma0_ref=1e15, rng=np.random.default_rng(seed + 1))
+    sim.add_balls(x, d / 2)                      # strength 0: nothing breaks by itself
+    sim.run(duration=settle_time)
+    sim.engine.gravity[None] = [0.0, 0.0, 0.0]
+    sim.run(duration=settle_time / 3)
+    sim.engine.beta_n[None] = 0.0
+    sim.engine.beta_s[None] = 0.0
+    sim.prime()
+    e0 = sim.energy()
+    balls = sim.balls()
+    centre = balls["x"].mean(axis=0)
+    slot = int(np.argmin(np.linalg.norm(balls["x"] - centre, axis=1)))
+    r = float(balls["radius"][slot])
+    sim.engine.stress_sum[slot] = np.diag([0.0, 0.0, -1.0]).tolist()
+    breaker(sim, np.array([slot]))
+    sim.prime()
+    e_split = sim.energy()
+    relax_end = float(np.max(sim.balls()["relax_until"])) if relaxation == "grow" else sim.time
+    sim.run(duration=max(relax_end - sim.time, 0.0) + after)
+    e_end = sim.energy()
+    parent_d = 2 * r
+    force = breakage.size_scaled_sigma0(parent_d, 18.2e6, 0.028, -1.1) * parent_d ** 2
+    k_ball = 4.0 * r * youngs_modulus        # series with a 1e13 N/m wall: ~ the ball's own
+    return dict(relaxation=relaxation, youngs_modulus_gpa=youngs_modulus / 1e9, balls=n,
+                parent_d_mm=1e3 * parent_d, energy_before_j=e0["total"],
+                energy_after_split_j=e_split["total"], energy_end_j=e_end["total"],
+                injected_j=e_end["total"] - e0["total"],
+                kinetic_end_j=e_end["kinetic"] + e_end["rotational"],
+                reference_j=force ** 2 / k_ball,
+                freeze_cycles=breaker.freeze_cycles, steps=sim.steps, dt_s=sim.dt)

@@ -414,6 +414,7 @@ class Engine:
         """Forces at the current state, then (if ``kick``) the closing half kick."""
         n = self.n_alloc[None]
         if self.status[None] == OK:   # serial task
+            self.walls.cache_poses(self.time[None])
             for k in range(self.n_walls):
                 if self.status[None] == OK:
                     self.walls.force[k] = ti.Vector([0.0, 0.0, 0.0])

@@ -6,8 +6,8 @@ fragments get kn = ks = 1e3 N/m (against balls and walls), viscous damping is
 replaced by local damping 0.9, and the system cycles (with the dt those masses
 and stiffnesses allow; simulated time does not advance) until the largest
 overlap of a new fragment is below ``tolerance`` x its radius, or the kinetic
-energy has died out (below ``energy_tolerance`` x the strain energy at the
-start: the paper's "until the artificial energy ... is released and
+energy has died out (past its peak, below ``energy_tolerance`` x the strain
+energy at the start: the paper's "until the artificial energy ... is released and
 dissipated"), or ``max_cycles`` pass. Then densities, stiffnesses, damping,
 gravity and wall motion are restored, unbroken balls get their recorded
 velocities back and fragments their parent's.
@@ -63,9 +63,12 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
     the current time); returns (cycles, largest overlap / radius left).
 
     Ends when that overlap is below ``tolerance``, or (after ``min_cycles``) when
-    the kinetic energy has fallen below ``energy_tolerance`` x the strain energy
-    at the start (nothing moves any more: the fragments are jammed), or at
-    ``max_cycles``.
+    the kinetic energy, past its peak (below half of it), has fallen below
+    ``energy_tolerance`` x the strain energy at the start (nothing moves any
+    more: the fragments are jammed), or at ``max_cycles``. Without the peak the
+    energy rule fired before anything had moved: with every ball at 3e9 kg/m^3
+    the step is set by the stiff unbroken balls, and a 1e3 N/m fragment needs
+    ~1e4 such steps to start moving (bed.relaxation_energy at E = 70 GPa).
     """
     e = sim.engine
     saved = e.p.to_numpy(sim.n)
@@ -100,6 +103,7 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
         residual = sim.engine.max_fresh_overlap(birth)
         start = sim.energy()
         strain0 = start["strain_pairs"] + start["strain_walls"]
+        peak = 0.0
         while cycles < max_cycles and residual > tolerance:
             e = sim.engine           # may have grown
             e.advance_serial(chunk, 0) if sim.serial() else e.advance_parallel(chunk)
@@ -108,7 +112,9 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
             residual = sim.engine.max_fresh_overlap(birth)
             if cycles >= min_cycles:
                 now = sim.energy()
-                if now["kinetic"] + now["rotational"] <= energy_tolerance * strain0:
+                ke = now["kinetic"] + now["rotational"]
+                peak = max(peak, ke)
+                if ke <= energy_tolerance * strain0 and ke < 0.5 * peak:
                     break
     finally:
         # restore (also when a check fails mid-freeze, so the tables stay true):

@@ -32,6 +32,7 @@ through a fixed pivot P, is inclined by gamma and precesses about the vertical,
 which is the exact time derivative of x(t) = P + Q(t) (b - h e_z) for body
 coordinates b (see geometry.CrusherGeometry.mantle_material_point).
 """
+import math
 from dataclasses import dataclass, field
 from typing import Sequence, Tuple
 
@@ -167,6 +168,11 @@ class WallSet:
         self.power = ti.field(float, nw)                # power the wall delivers to the balls (W)
         self.frozen = ti.field(ti.i32, ())              # 1: every wall rests at frozen_time
         self.frozen_time = ti.field(float, ())
+        # pose of each gyrating wall at pose_time (trig and two 3x3 products per
+        # ball and call otherwise): refreshed once per force pass by cache_poses
+        self.pose_time = ti.field(float, ())
+        self.pose_origin = ti.Vector.field(3, float, nw)
+        self.pose_frame = ti.Matrix.field(3, 3, float, nw)
         self.load(walls)
 
     @staticmethod
@@ -250,6 +256,7 @@ class WallSet:
         for s, (a, b) in enumerate(segments):
             self.seg_a[s] = a.tolist()
             self.seg_b[s] = b.tolist()
+        self.pose_time[None] = math.nan   # no cached pose
 
     def index(self, name):
         for k, w in enumerate(self.specs):
@@ -264,6 +271,7 @@ class WallSet:
             if value is not None:
                 g[idx] = value
         self.gyration[k] = g.tolist()
+        self.pose_time[None] = math.nan
 
     @ti.func
     def _gyration_angles(self, k, time):
@@ -272,11 +280,35 @@ class WallSet:
         return g[2] * tau + g[4], g[3] * tau, g[1]
 
     @ti.func
+    def cache_poses(self, t):
+        """Store every gyrating wall's pose at time t (call from a serial task)."""
+        time = t
+        if self.frozen[None]:
+            time = self.frozen_time[None]
+        for k in range(self.count):
+            if self.motion[k] == GYRATE:
+                origin, frame = self._pose(k, time)
+                self.pose_origin[k] = origin
+                self.pose_frame[k] = frame
+        self.pose_time[None] = time
+
+    @ti.func
     def pose(self, k, t):
         """(origin, frame) of wall k at time t: frame columns map wall to world axes."""
         time = t
         if self.frozen[None]:
             time = self.frozen_time[None]
+        origin = self.origin0[k]
+        frame = self.frame0[k]
+        if self.motion[k] == GYRATE and time == self.pose_time[None]:
+            origin = self.pose_origin[k]
+            frame = self.pose_frame[k]
+        else:
+            origin, frame = self._pose(k, time)
+        return origin, frame
+
+    @ti.func
+    def _pose(self, k, time):
         origin = self.origin0[k]
         frame = self.frame0[k]
         if self.motion[k] == TRANSLATE:

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from taichi_crusher import breakage, walls
+from taichi_crusher import bed, breakage, walls
 from taichi_crusher.engine import FORCE_CRITERION, Q_CRITERION
 from taichi_crusher.simulation import Contact, Material, Simulation
 
@@ -246,7 +246,6 @@ def test_a_thousand_breakage_events_conserve_mass_exactly():
     'grow') until >= 1,000 breakage events: the total mass stays equal to the
     feed's to 1e-12 relative (every split gives the last fragment the remainder),
     several generations form, and no fragment breaks in the step after its birth."""
-    from taichi_crusher import bed
     r = bed.crush_bed(n=300, max_events=1000, report_every=0.001)
     assert r["events"] >= 1000 and r["stop_reason"] == "max_events"
     assert abs(r["mass_error"]) <= 1e-12
@@ -260,8 +259,27 @@ def test_bed_grows_past_fifty_thousand_balls():
     """Stress scene: a 12,000-ball bed crushed until it holds over 50,000 balls
     (capacity growth, pair-list growth, dt following the smallest fragment), mass
     conserved to 1e-12. Long (bench/breakage.py --bed runs the same scene and times it)."""
-    from taichi_crusher import bed
     r = bed.crush_bed(n=12000, box=0.3, max_balls=50_000, platen_speed=2.0, d_min=0.004,
                       solids=0.3, max_strain=0.9, report_every=0.002)
     assert r["balls"] > 50_000, r
     assert abs(r["mass_error"]) <= 1e-12
+
+
+def test_energy_each_relaxation_injects_into_a_packing():
+    """bed.relaxation_energy: one ball of a frictionless, undamped packing at rest
+    breaks; the scene is conservative, so the change of total energy is what the
+    split and its relaxation inject. 'none' places fragments inside their parent:
+    their overlaps (about R) store >= 100x the strain energy the parent held at
+    failure between platens. 'grow' starts with disjoint contact spheres (energy
+    unchanged at the split, to round-off) and injects the work of pushing the
+    neighbours aside at the growth speed v: kinetic, so ~ v^2 (doubling v
+    multiplies it by 3 to 6)."""
+    kw = dict(youngs_modulus=1e9, n=40, settle_time=0.1)
+    none = bed.relaxation_energy("none", **kw)
+    slow = bed.relaxation_energy("grow", grow_speed=0.5, **kw)
+    fast = bed.relaxation_energy("grow", grow_speed=1.0, **kw)
+    assert none["injected_j"] >= 100 * none["reference_j"]
+    assert slow["energy_after_split_j"] == pytest.approx(slow["energy_before_j"], abs=1e-9)
+    assert 0 < slow["injected_j"] < 1e-3 * none["injected_j"]
+    assert 3.0 <= fast["injected_j"] / slow["injected_j"] <= 6.0
+    assert slow["kinetic_end_j"] >= 0.5 * slow["energy_end_j"]

@@ -3,7 +3,9 @@
 Each variant is the paper case (configs/paper.yaml: E = 70 GPa, dt safety 0.2,
 f64, grow relaxation) with some keys changed, run over the same replicate
 seeds through the sweep runner (so it resumes: rerun the command to finish).
-For each variant: mean wall time per case, speed-up against the reference, and
+For each variant: mean wall and CPU time per case, speed-up against the
+reference (by wall time, by CPU time: the process's own, less sensitive to
+other jobs on a shared machine, and the ratio of steps), and
 the error of its mean product PSD against the reference's mean: the largest
 difference in cumulative % passing over the sieve series, and the P50 and P80
 differences; set beside the scatter between reference seeds (the largest
@@ -89,6 +91,7 @@ def main():
     scatter = max((float(np.nanmax(np.abs(ref_c.iloc[a] - ref_c.iloc[b])))
                    for a, b in itertools.combinations(range(len(ref_c)), 2)), default=np.nan)
     ref_wall = ref_s["wall_time_s"].mean()
+    ref_cpu = ref_s["cpu_time_s"].mean()
     rows = []
     for name in names:
         s, psd = load(args.out, name)
@@ -98,10 +101,14 @@ def main():
             variant=name, settings=", ".join(f"{k}={v}" for k, v in VARIANTS[name].items())
             or "paper fidelity", seeds=len(s), failed=int((~good).sum()),
             wall_s_per_case=s["wall_time_s"].mean(), speedup=ref_wall / s["wall_time_s"].mean(),
+            cpu_s_per_case=s["cpu_time_s"].mean(), speedup_cpu=ref_cpu / s["cpu_time_s"].mean(),
+            steps_ratio=ref_s["steps"].mean() / s["steps"].mean(),
             max_passing_error_pct=float(np.nanmax(np.abs(c.mean() - ref_mean))) if len(c) else np.nan,
             P50_error_mm=s["P50_mm"][good].mean() - ref_s["P50_mm"][ok].mean(),
             P80_error_mm=s["P80_mm"][good].mean() - ref_s["P80_mm"][ok].mean(),
             reference_seed_scatter_pct=scatter,
+            reference_P50_range_mm=np.ptp(ref_s["P50_mm"][ok]),
+            reference_P80_range_mm=np.ptp(ref_s["P80_mm"][ok]),
             events=s["breakage_events"].mean(), steps=s["steps"].mean()))
     table = pd.DataFrame(rows)
     write_csv(table, os.path.join(args.out, "accuracy.csv"))
@@ -111,11 +118,11 @@ def main():
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4))
     for r in rows:
-        ax.scatter(r["speedup"], r["max_passing_error_pct"], label=r["variant"])
+        ax.scatter(r["speedup_cpu"], r["max_passing_error_pct"], label=r["variant"])
     ax.axhline(scatter, color="k", ls="--", lw=1, label="scatter between reference seeds")
     ax.axhline(2.0, color="r", ls=":", lw=1, label="2 points passing")
     ax.set_xscale("log")
-    ax.set_xlabel("speed-up against the reference (wall time per case)")
+    ax.set_xlabel("speed-up against the reference (CPU time per case)")
     ax.set_ylabel("largest PSD error (% passing)")
     ax.legend(fontsize=7)
     ax.grid(True, alpha=0.3)

@@ -365,7 +365,7 @@ def load_run_config(path):
     """Load a run config; the ``scene`` key picks the schema (default crusher)."""
     data = load_yaml(path)
     scene = data.get("scene", "crusher")
-    if scene not in SCENES:
+    if not isinstance(scene, str) or scene not in SCENES:
         raise ConfigError(f"{path}: scene = {scene!r}: allowed {', '.join(SCENES)}")
     try:
         return build(SCENES[scene], data)

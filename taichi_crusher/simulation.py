@@ -304,7 +304,8 @@ class Simulation:
         v = e.p.v[i].to_numpy()
         raise SimulationError(f"step {self.steps}, t = {self.time:.6g} s: ball {int(e.p.ident[i])} "
                               f"(slot {i}, radius {e.p.radius[i]:.4g} m) at x = {x}, v = {v}: "
-                              f"{STATUS_TEXT.get(status, status)}")
+                              + str(STATUS_TEXT.get(status, status)).format(
+                                  bound=math.sqrt(float(e.max_speed2[None]))))
 
     def energy(self):
         """Dict of energies (J): kinetic, rotational, gravity, strain_pairs, strain_walls, total."""

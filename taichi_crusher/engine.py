@@ -110,6 +110,9 @@ class Engine:
         self.max_speed2 = ti.field(float, ())   # squared speed bound (m^2/s^2): TOO_FAST
         # breakage: stress sums, candidates (only used when compiled with a criterion)
         nb = c if self.breakage else 1
+        # contact radius of each ball in this force pass (grow: set by the wall loop,
+        # read by the pair loop, so a neighbour's growth is evaluated once, not per pair)
+        self.rc = ti.field(float, c if self.grow else 1)
         self.stress_sum = ti.Matrix.field(3, 3, float, nb)   # sum (x_c - x_p) (x) F (N m)
         self.max_force = ti.field(float, nb)                 # largest contact force (N)
         self.check_breakage = ti.field(ti.i32, ())           # 0 during a freeze
@@ -289,6 +292,8 @@ class Engine:
         m = self.p.mass[i]
         xi = self.p.x[i]
         ri = self.contact_radius(i)
+        if ti.static(self.grow):
+            self.rc[i] = ri
         f = m * self.gravity[None]
         tq = ti.Vector([0.0, 0.0, 0.0])
         stress = ti.Matrix.zero(float, 3, 3)
@@ -343,11 +348,19 @@ class Engine:
         return r
 
     @ti.func
+    def pass_radius(self, i):
+        """contact_radius(i) as the wall loop of this force pass stored it."""
+        r = self.p.radius[i]
+        if ti.static(self.grow):
+            r = self.rc[i]
+        return r
+
+    @ti.func
     def pair_forces(self, i, dt_inc):
         """Contacts of the pairs (i, j > i) in row i: adds to both balls."""
         cur = self.parity[None]
         xi = self.p.x[i]
-        ri = self.contact_radius(i)
+        ri = self.pass_radius(i)
         mi = self.p.mass[i]
         fi = ti.Vector([0.0, 0.0, 0.0])
         ti_ = ti.Vector([0.0, 0.0, 0.0])
@@ -357,7 +370,7 @@ class Engine:
             j = self.nb_j[cur, kk]
             d = self.p.x[j] - xi
             dist2 = d.norm_sqr()
-            rsum = ri + self.contact_radius(j)
+            rsum = ri + self.pass_radius(j)
             fs_new = ti.Vector([0.0, 0.0, 0.0])
             if self.p.active[j] and dist2 < rsum * rsum:
                 dist = ti.sqrt(dist2)

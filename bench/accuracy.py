@@ -41,6 +41,10 @@ VARIANTS = {
     "rho10": {"material.density": 26500.0},
     "E1_grow1": {"material.youngs_modulus_gpa": 1.0, "breakage.grow_speed_m_s": 1.0},
     "dt04": {"numerics.dt_safety": 0.4},
+    "E10_dt04": {"material.youngs_modulus_gpa": 10.0, "numerics.dt_safety": 0.4},
+    "E5_dt05": {"material.youngs_modulus_gpa": 5.0, "numerics.dt_safety": 0.5},
+    "E3_dt04": {"material.youngs_modulus_gpa": 3.0, "numerics.dt_safety": 0.4},
+    "E3_dt05": {"material.youngs_modulus_gpa": 3.0, "numerics.dt_safety": 0.5},
     "E1_freeze": {"material.youngs_modulus_gpa": 1.0, "breakage.relaxation": "freeze"},
 }
 

@@ -1,11 +1,14 @@
-# The paper's case with the fast settings used for the sweeps in results/:
-# everything as configs/paper.yaml except a 70x softer ball (E = 1 GPa, so a
-# dt 8.4x longer). The error this costs is measured in results/ (issue 7 work);
-# here it is a stated assumption.
+# The fast preset (what the sweeps in results/ use): everything as
+# configs/paper.yaml except a 14x softer ball (E = 5 GPa instead of 70) and a
+# time step of 0.5 instead of 0.2 of the critical one. Measured against the
+# paper's fidelity over three seeds (results/accuracy/, bench/accuracy.py,
+# variant E5_dt05): 10.9x faster, product PSD within 1.6 points passing of the
+# reference (the reference seeds differ by up to 3.2), P50 within 0.03 mm.
 scene: crusher
 feed: {n: 200, d_min_mm: 14, d_max_mm: 28, seed: 1}
-material: {youngs_modulus_gpa: 1.0}
+material: {youngs_modulus_gpa: 5.0}
 breakage: {relaxation: grow, grow_speed_m_s: 0.5, seed: 1}
+numerics: {dt_safety: 0.5}
 settle: {max_time_s: 0.3}
 stop: {time_s: 5.0, stall_s: 0.5}
 output: {every_s: 0.02}

@@ -243,3 +243,14 @@ def test_a_ball_faster_than_the_bound_stops_with_a_diagnostic():
     sim.add_balls([[0, 0, 0], [0.5, 0, 0]], 0.005, v=[[0, 0, 0], [80.0, 0, 0]])
     with pytest.raises(SimulationError, match=r"step 0, .*ball 1 .*faster than the speed bound"):
         sim.run(steps=10)
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf")])
+def test_a_non_finite_value_stops_with_a_diagnostic(bad):
+    """A NaN or infinite velocity (what a blown-up contact produces) stops the
+    run in the step it appears, naming the ball, the step and the cause, instead
+    of writing garbage into the tables."""
+    sim = Simulation(domain=([-1.0] * 3, [1.0] * 3), max_radius=0.01, gravity=NO_GRAVITY)
+    sim.add_balls([[0, 0, 0], [0.5, 0, 0]], 0.005, v=[[0, 0, 0], [bad, 0, 0]])
+    with pytest.raises(SimulationError, match=r"step 0, .*ball 1 .*non-finite position or velocity"):
+        sim.run(steps=10)

@@ -17,6 +17,8 @@ accuracy.csv and accuracy.png into --out (default results/accuracy).
 import argparse
 import itertools
 import os
+import platform
+import subprocess
 import time
 
 import numpy as np
@@ -80,6 +82,9 @@ def main():
     p.add_argument("--out", default=os.path.join(ROOT, "results", "accuracy"))
     p.add_argument("--compare-only", action="store_true",
                    help="run nothing; compare the variants whose sweeps are complete")
+    p.add_argument("--commit", default=None,
+                   help="commit that ran the cases, for the README (default: this checkout's)")
+    p.add_argument("--recommend", default="E5_dt05", help="variant named as the fast preset")
     args = p.parse_args()
     names = ["reference"] + [v for v in args.variants if v != "reference"]
     if args.compare_only:
@@ -131,6 +136,71 @@ def main():
     ax.legend(fontsize=7)
     ax.grid(True, alpha=0.3)
     fig.savefig(os.path.join(args.out, "accuracy.png"), dpi=120, bbox_inches="tight")
+    write_readme(args, table)
+
+
+def cell(v):
+    if isinstance(v, float):
+        return "" if np.isnan(v) else f"{v:.3g}" if abs(v) < 1e4 else f"{v:,.0f}"
+    return str(v)
+
+
+def write_readme(args, table):
+    """results/accuracy/README.md from the table (nothing typed by hand)."""
+    commit = args.commit or subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+                                           capture_output=True, text=True).stdout.strip()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next(l.split(":", 1)[1].strip() for l in fh if l.startswith("model name"))
+    except (OSError, StopIteration):
+        cpu = platform.machine()
+    cols = ["variant", "settings", "seeds", "failed", "wall_s_per_case", "cpu_s_per_case",
+            "speedup", "speedup_cpu", "steps_ratio", "max_passing_error_pct", "P50_error_mm",
+            "P80_error_mm", "events"]
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(cell(r[c]) for c in cols) + " |" for _, r in table.iterrows()]
+    ref = table.iloc[0]
+    rec = table[table["variant"] == args.recommend]
+    verdict = ""
+    if len(rec):
+        r = rec.iloc[0]
+        meets = (r["speedup_cpu"] >= 10 and r["max_passing_error_pct"] <= 2.0
+                 and r["max_passing_error_pct"] <= ref["reference_seed_scatter_pct"])
+        verdict = (f"Recommended fast preset: **{r['variant']}** ({r['settings']}; "
+                   f"configs/fast.yaml): {r['speedup_cpu']:.1f}x faster in CPU time "
+                   f"({r['speedup']:.1f}x in wall time), largest PSD error "
+                   f"{r['max_passing_error_pct']:.2f} points passing, P50 "
+                   f"{r['P50_error_mm']:+.3f} mm, P80 {r['P80_error_mm']:+.3f} mm; the target "
+                   f"(>= 10x, error within the seed scatter and under 2 points) is "
+                   f"{'met' if meets else 'not met'}.")
+    text = f"""# accuracy/ — run time against error for the paper case
+
+Made by `python bench/accuracy.py --jobs 2 --seeds {' '.join(map(str, args.seeds))} --variants
+...` (each variant a sweep over the same seeds, in its own folder here) and written by its
+comparison step; commit {commit}; machine: {os.cpu_count()} cores, {cpu}, CPU backend,
+shared with other jobs (so CPU time per case, the process's own, is the fairer measure;
+wall time is given too).
+
+The reference is configs/paper.yaml: the paper's case (CSS 15 mm, 300 rpm, 200 balls of
+14-28 mm) at its own fidelity (E = 70 GPa, dt safety 0.2, f64) with the grow relaxation
+(the paper's freeze does not relax fragments in a jammed chamber: docs/breakage.md; the
+E1_freeze row shows what it does here). Each variant changes the keys in `settings`.
+Errors are those of the variant's mean product PSD (over its seeds) against the
+reference's mean: the largest difference in cumulative % passing over the sieve series, and
+the P50 and P80 differences. The scatter between reference seeds: largest difference in %
+passing between two seeds' curves {ref['reference_seed_scatter_pct']:.2f} points; P50 range
+{ref['reference_P50_range_mm']:.3f} mm, P80 range {ref['reference_P80_range_mm']:.3f} mm.
+A failed case (stop reason "error: ...") is counted in `failed` and left out of the means.
+
+{chr(10).join(lines)}
+
+{verdict}
+
+accuracy.csv holds every column (also the reference scatter and steps); accuracy.png plots
+the error against the CPU-time speed-up with the scatter and the 2-point line.
+"""
+    with open(os.path.join(args.out, "README.md"), "w") as fh:
+        fh.write(text)
 
 
 if __name__ == "__main__":

@@ -12,7 +12,14 @@ differences; set beside the scatter between reference seeds (the largest
 difference in % passing between two reference seeds' curves). Writes
 accuracy.csv and accuracy.png into --out (default results/accuracy).
 
-    python bench/accuracy.py --jobs 2 --variants reference E1 E10 dt04 f32
+    python bench/accuracy.py --jobs 2 --variants reference E1 E10 E5_dt05 ...
+
+Serial-fused against parallel kernels and threads are not variants here: the
+physics is the same (tests/test_engine.py::test_serial_and_parallel_agree) and
+at 200-1,000 balls a parallel step costs far more than a serial one (a paper
+case at E = 1 GPa had not finished after 4 minutes of parallel kernels, against
+25 s of serial ones), so they are timed on short runs with bench/profile.py
+--kernel-mode/--threads.
 """
 import argparse
 import itertools
@@ -36,10 +43,6 @@ VARIANTS = {
     "E1": {"material.youngs_modulus_gpa": 1.0},
     "E1_dt04": {"material.youngs_modulus_gpa": 1.0, "numerics.dt_safety": 0.4},
     "E1_f32": {"material.youngs_modulus_gpa": 1.0, "numerics.precision": "f32"},
-    "E1_parallel": {"material.youngs_modulus_gpa": 1.0, "numerics.kernel_mode": "parallel",
-                    "numerics.threads": 1},
-    "E1_parallel2": {"material.youngs_modulus_gpa": 1.0, "numerics.kernel_mode": "parallel",
-                     "numerics.threads": 2},
     "rho10": {"material.density": 26500.0},
     "E1_grow1": {"material.youngs_modulus_gpa": 1.0, "breakage.grow_speed_m_s": 1.0},
     "dt04": {"numerics.dt_safety": 0.4},
@@ -47,6 +50,10 @@ VARIANTS = {
     "E5_dt05": {"material.youngs_modulus_gpa": 5.0, "numerics.dt_safety": 0.5},
     "E3_dt04": {"material.youngs_modulus_gpa": 3.0, "numerics.dt_safety": 0.4},
     "E3_dt05": {"material.youngs_modulus_gpa": 3.0, "numerics.dt_safety": 0.5},
+    "E5_dt05_grow025": {"material.youngs_modulus_gpa": 5.0, "numerics.dt_safety": 0.5,
+                        "breakage.grow_speed_m_s": 0.25},
+    "E5_dt05_grow1": {"material.youngs_modulus_gpa": 5.0, "numerics.dt_safety": 0.5,
+                      "breakage.grow_speed_m_s": 1.0},
     "E1_freeze": {"material.youngs_modulus_gpa": 1.0, "breakage.relaxation": "freeze"},
 }
 
@@ -99,8 +106,8 @@ def main():
     ref_mean = ref_c.mean()
     scatter = max((float(np.nanmax(np.abs(ref_c.iloc[a] - ref_c.iloc[b])))
                    for a, b in itertools.combinations(range(len(ref_c)), 2)), default=np.nan)
-    ref_wall = ref_s["wall_time_s"].mean()
-    ref_cpu = ref_s["cpu_time_s"].mean()
+    ref_wall = ref_s["wall_time_s"][ok].mean()
+    ref_cpu = ref_s["cpu_time_s"][ok].mean()
     rows = []
     for name in names:
         s, psd = load(args.out, name)
@@ -109,16 +116,18 @@ def main():
         rows.append(dict(
             variant=name, settings=", ".join(f"{k}={v}" for k, v in VARIANTS[name].items())
             or "paper fidelity", seeds=len(s), failed=int((~good).sum()),
-            wall_s_per_case=s["wall_time_s"].mean(), speedup=ref_wall / s["wall_time_s"].mean(),
-            cpu_s_per_case=s["cpu_time_s"].mean(), speedup_cpu=ref_cpu / s["cpu_time_s"].mean(),
-            steps_ratio=ref_s["steps"].mean() / s["steps"].mean(),
+            wall_s_per_case=s["wall_time_s"][good].mean(),
+            speedup=ref_wall / s["wall_time_s"][good].mean(),
+            cpu_s_per_case=s["cpu_time_s"][good].mean(),
+            speedup_cpu=ref_cpu / s["cpu_time_s"][good].mean(),
+            steps_ratio=ref_s["steps"][ok].mean() / s["steps"][good].mean(),
             max_passing_error_pct=float(np.nanmax(np.abs(c.mean() - ref_mean))) if len(c) else np.nan,
             P50_error_mm=s["P50_mm"][good].mean() - ref_s["P50_mm"][ok].mean(),
             P80_error_mm=s["P80_mm"][good].mean() - ref_s["P80_mm"][ok].mean(),
             reference_seed_scatter_pct=scatter,
             reference_P50_range_mm=np.ptp(ref_s["P50_mm"][ok]),
             reference_P80_range_mm=np.ptp(ref_s["P80_mm"][ok]),
-            events=s["breakage_events"].mean(), steps=s["steps"].mean()))
+            events=s["breakage_events"][good].mean(), steps=s["steps"][good].mean()))
     table = pd.DataFrame(rows)
     write_csv(table, os.path.join(args.out, "accuracy.csv"))
     print(table.to_string(index=False))

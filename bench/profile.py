@@ -22,6 +22,11 @@ commits side by side, run it once per checkout with PYTHONPATH pointing at each
 (bench/results/profile.csv holds such a pair).
 
     python bench/profile.py --label after --out bench/results/profile.csv
+    python bench/profile.py --kernel-mode parallel --threads 2 --time-s 0.3 --label parallel2
+
+Kernel mode and threads are process settings here, so compare modes in
+separate invocations, one after another on a quiet machine; with 2 threads,
+CPU time counts both, so compare wall_s there.
 """
 import argparse
 import dataclasses
@@ -121,10 +126,18 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--config", default=os.path.join(ROOT, "configs", "quick.yaml"))
     p.add_argument("--label", default="")
+    p.add_argument("--kernel-mode", choices=("auto", "serial", "parallel"), default=None)
+    p.add_argument("--threads", type=int, default=None)
+    p.add_argument("--time-s", type=float, default=None, help="mantle time limit (stop.time_s)")
     p.add_argument("--out", default=os.path.join(ROOT, "bench", "out", "profile.csv"))
     p.add_argument("--scratch", default=os.path.join(ROOT, "bench", "out", "profile_run"))
     args = p.parse_args()
     conf = cfg.load_run_config(args.config)
+    numerics = {k: v for k, v in (("kernel_mode", args.kernel_mode), ("threads", args.threads))
+                if v is not None}
+    conf = dataclasses.replace(conf, numerics=dataclasses.replace(conf.numerics, **numerics))
+    if args.time_s is not None:
+        conf = dataclasses.replace(conf, stop=dataclasses.replace(conf.stop, time_s=args.time_s))
     warm = dataclasses.replace(conf, stop=dataclasses.replace(conf.stop, time_s=0.05),
                                settle=dataclasses.replace(conf.settle, max_time_s=0.02))
     t0 = time.process_time()
@@ -145,7 +158,9 @@ def main():
     table["share_pct"] = 100 * table["cpu_s"] / total
     table["us_per_step"] = 1e6 * table["cpu_s"] / summary["steps"]
     table.insert(0, "label", args.label)
-    for key, value in dict(config=os.path.relpath(args.config, ROOT), total_cpu_s=total,
+    for key, value in dict(config=os.path.relpath(args.config, ROOT),
+                           kernel_mode=conf.numerics.kernel_mode, threads=conf.numerics.threads,
+                           stop_time_s=conf.stop.time_s, total_cpu_s=total,
                            wall_s=wall, steps=summary["steps"],
                            breakage_events=summary["breakage_events"],
                            warmup_cpu_s=warm_cpu, commit=commit(),

@@ -105,7 +105,8 @@ def relaxation_energy(relaxation, youngs_modulus=70e9, n=60, d_range=(0.012, 0.0
     (its own kinetic energy is discarded), 'grow' the work of growing fragments
     against their neighbours. ``reference_j`` sets a scale: the strain energy the
     parent held when it failed between platens (two wall contacts, force
-    sigma0(d) d^2 with Table 4's median strength; physics.md §3).
+    sigma0(d) d^2 with Table 4's sigma0 at the parent's size, the 37 %
+    survival strength; physics.md §3).
     """
     rng = np.random.default_rng(seed)
     d = feed.uniform_diameters(n, d_range[0], d_range[1], rng)

@@ -658,8 +658,9 @@ class Engine:
         for name in CARRIED_SCALARS:
             getattr(self, name)[None] = getattr(other, name)[None]
         self.gravity[None] = other.gravity[None].to_numpy().tolist()
-        for name in ("active", "force", "torque", "power", "gyration"):
+        for name in ("active", "force", "torque", "power", "gyration", "frozen", "frozen_time"):
             getattr(self.walls, name).copy_from(getattr(other.walls, name))
+        self.walls.pose_valid[None] = 0
         real = to_numpy_type(self.wall_fs.dtype)
         wfs = np.zeros((self.capacity, max(self.n_walls, 1), 3), real)
         wfs[:n] = other.wall_fs.to_numpy()[:n]

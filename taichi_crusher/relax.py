@@ -66,9 +66,13 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
     the kinetic energy, past its peak (below half of it), has fallen below
     ``energy_tolerance`` x the strain energy at the start (nothing moves any
     more: the fragments are jammed), or at ``max_cycles``. Without the peak the
-    energy rule fired before anything had moved: with every ball at 3e9 kg/m^3
-    the step is set by the stiff unbroken balls, and a 1e3 N/m fragment needs
-    ~1e4 such steps to start moving (bed.relaxation_energy at E = 70 GPa).
+    energy rule fired at 100 cycles before the fragments had moved (with every
+    ball at 3e9 kg/m^3 the step is set by the stiff unbroken balls;
+    bed.relaxation_energy at E = 70 GPa: the freeze left the full overlap
+    energy). With it they still do not relax there within the 5,000-cycle cap
+    (docs/performance.md). The rule is a heuristic: any burst of motion that
+    dies down (unbroken balls springing back as gravity and wall loads go)
+    also passes it.
     """
     e = sim.engine
     saved = e.p.to_numpy(sim.n)

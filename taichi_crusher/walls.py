@@ -32,7 +32,6 @@ through a fixed pivot P, is inclined by gamma and precesses about the vertical,
 which is the exact time derivative of x(t) = P + Q(t) (b - h e_z) for body
 coordinates b (see geometry.CrusherGeometry.mantle_material_point).
 """
-import math
 from dataclasses import dataclass, field
 from typing import Sequence, Tuple
 
@@ -171,6 +170,7 @@ class WallSet:
         # pose of each gyrating wall at pose_time (trig and two 3x3 products per
         # ball and call otherwise): refreshed once per force pass by cache_poses
         self.pose_time = ti.field(float, ())
+        self.pose_valid = ti.field(ti.i32, ())          # 0: no cached pose (load, set_gyration)
         self.pose_origin = ti.Vector.field(3, float, nw)
         self.pose_frame = ti.Matrix.field(3, 3, float, nw)
         self.load(walls)
@@ -256,7 +256,7 @@ class WallSet:
         for s, (a, b) in enumerate(segments):
             self.seg_a[s] = a.tolist()
             self.seg_b[s] = b.tolist()
-        self.pose_time[None] = math.nan   # no cached pose
+        self.pose_valid[None] = 0         # no cached pose
 
     def index(self, name):
         for k, w in enumerate(self.specs):
@@ -271,7 +271,7 @@ class WallSet:
             if value is not None:
                 g[idx] = value
         self.gyration[k] = g.tolist()
-        self.pose_time[None] = math.nan
+        self.pose_valid[None] = 0
 
     @ti.func
     def _gyration_angles(self, k, time):
@@ -291,6 +291,7 @@ class WallSet:
                 self.pose_origin[k] = origin
                 self.pose_frame[k] = frame
         self.pose_time[None] = time
+        self.pose_valid[None] = 1
 
     @ti.func
     def pose(self, k, t):
@@ -300,7 +301,7 @@ class WallSet:
             time = self.frozen_time[None]
         origin = self.origin0[k]
         frame = self.frame0[k]
-        if self.motion[k] == GYRATE and time == self.pose_time[None]:
+        if self.motion[k] == GYRATE and self.pose_valid[None] == 1 and time == self.pose_time[None]:
             origin = self.pose_origin[k]
             frame = self.pose_frame[k]
         else:

@@ -49,6 +49,27 @@ def test_mantle_surface_velocity_is_the_derivative_of_its_motion(spin):
         np.testing.assert_allclose(v, geo.mantle_point_velocity(x, t, w_ecc, w_spin), rtol=1e-9)
 
 
+def test_cached_mantle_pose_is_the_pose_and_follows_a_speed_change():
+    """The force pass caches each gyrating wall's pose at the pass time
+    (walls.cache_poses): the pose read at that time equals geometry.mantle_frame,
+    and after set_gyration changes the speed the next read at the same time is
+    the new motion's pose, not the cached one."""
+    conf = crusher_config(feed={"n": 3, "d_min_mm": 6, "d_max_mm": 8})
+    sim, geo, _, _ = crusher.build(conf)
+    k = sim.wall_index("mantle")
+    w = sim.engine.walls
+    w.set_gyration(k, t_start=0.0)
+    w_spin = float(w.gyration[k][3])
+    sim.run(steps=500)                       # the last force pass cached the pose at sim.time
+    t = sim.time
+    assert w.pose_valid[None] == 1 and w.pose_time[None] == t
+    frame = sim.engine.wall_kinematics(k, t, [0.0, 0.0, 0.0]).to_numpy()[3:12].reshape(3, 3)
+    np.testing.assert_allclose(frame, geo.mantle_frame(t, 300 * crusher.RPM, w_spin), atol=1e-12)
+    w.set_gyration(k, w_ecc=600 * crusher.RPM)
+    frame = sim.engine.wall_kinematics(k, t, [0.0, 0.0, 0.0]).to_numpy()[3:12].reshape(3, 3)
+    np.testing.assert_allclose(frame, geo.mantle_frame(t, 600 * crusher.RPM, w_spin), atol=1e-12)
+
+
 @pytest.mark.parametrize("mu, rolls", [(0.37, True), (0.0, False)])
 def test_ball_on_the_static_mantle_cone(mu, rolls):
     """On the cone (generator at alpha = 45 deg): rolls with a = 5/7 g sin(alpha)

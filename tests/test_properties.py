@@ -63,6 +63,13 @@ def write(data, folder):
     return path
 
 
+def names_key(text, dotted):
+    """The message names the dotted key, or its section and (for a check across
+    two keys, e.g. d_max_mm >= d_min_mm) its own name."""
+    section, leaf = dotted.split(".")[0], dotted.split(".")[-1]
+    return dotted in text or (section in text and len(leaf) > 2 and leaf in text)
+
+
 @settings(max_examples=300, deadline=None, derandomize=True)
 @given(changes=st.lists(st.tuples(st.one_of(st.sampled_from(KEYS),
                                             st.sampled_from(["feed.nn", "geometry.css",
@@ -82,8 +89,7 @@ def test_random_configs_are_accepted_or_refused_naming_the_key(changes):
             conf = cfg.load_run_config(path)
         except cfg.ConfigError as exc:
             text = str(exc)
-            assert any(key.split(".")[-1] in text or key.split(".")[0] in text
-                       for key, _ in changes), text
+            assert any(names_key(text, key) for key, _ in changes), text
             return
     try:
         geometry.build_geometry(conf.geometry.params())
@@ -111,10 +117,11 @@ def test_random_valid_runs_complete_or_stop_with_a_diagnostic(values, d_span, ca
     """Short crusher runs (0.05 s settling, 0.25 s of mantle motion: the feed
     falls into the chamber, soft rock breaks) of random valid settings, dt safety
     up to 1 (the stability limit), every relaxation, and speed bounds from 0.5
-    m/s (below a ball's falling speed: the run must stop naming the ball):
+    m/s (below a ball's falling speed, so some runs stop):
     `taichi-crusher run` exits 0 with the mass balance closed to 1e-12, or 1 with
-    one 'error: ...' line naming the cause (and the tables written); never an
-    uncaught exception."""
+    one 'error: ...' line naming the cause; a run stopped by the engine names
+    the step and the ball and has still written its tables (summary stop_reason
+    "error: ..."). Never an uncaught exception."""
     data = copy.deepcopy(QUICK)
     values = dict(values)
     values["feed.d_max_mm"] = values["feed.d_min_mm"] + d_span
@@ -133,3 +140,7 @@ def test_random_valid_runs_complete_or_stop_with_a_diagnostic(values, d_span, ca
             lines = [ln for ln in err.splitlines() if ln.startswith("error: ")]
             assert len(lines) == 1 and len(lines[0]) > 20, err
             assert "Traceback" not in err
+            if lines[0].startswith("error: step "):
+                assert " ball " in lines[0]
+                s = pd.read_csv(os.path.join(out, "summary.csv")).iloc[0]
+                assert str(s["stop_reason"]).startswith("error")

@@ -127,7 +127,8 @@ def main():
             reference_seed_scatter_pct=scatter,
             reference_P50_range_mm=np.ptp(ref_s["P50_mm"][ok]),
             reference_P80_range_mm=np.ptp(ref_s["P80_mm"][ok]),
-            events=s["breakage_events"][good].mean(), steps=s["steps"][good].mean()))
+            events=s["breakage_events"][good].mean(), steps=s["steps"][good].mean(),
+            first_failure=brief(s["stop_reason"][~good].iloc[0]) if (~good).any() else ""))
     table = pd.DataFrame(rows)
     write_csv(table, os.path.join(args.out, "accuracy.csv"))
     print(table.to_string(index=False))
@@ -136,7 +137,9 @@ def main():
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4))
     for r in rows:
-        ax.scatter(r["speedup_cpu"], r["max_passing_error_pct"], label=r["variant"])
+        ax.scatter(r["speedup_cpu"], r["max_passing_error_pct"], color="C0", s=18)
+        ax.annotate(r["variant"], (r["speedup_cpu"], r["max_passing_error_pct"]), fontsize=6,
+                    xytext=(3, 3), textcoords="offset points")
     ax.axhline(scatter, color="k", ls="--", lw=1, label="scatter between reference seeds")
     ax.axhline(2.0, color="r", ls=":", lw=1, label="2 points passing")
     ax.set_xscale("log")
@@ -146,6 +149,12 @@ def main():
     ax.grid(True, alpha=0.3)
     fig.savefig(os.path.join(args.out, "accuracy.png"), dpi=120, bbox_inches="tight")
     write_readme(args, table)
+
+
+def brief(reason, head=50, tail=200):
+    """A stop reason cut to its start (step, time) and its end (the cause)."""
+    reason = str(reason)
+    return reason if len(reason) <= head + tail else f"{reason[:head]} ... {reason[-tail:]}"
 
 
 def cell(v):
@@ -170,6 +179,8 @@ def write_readme(args, table):
     lines += ["| " + " | ".join(cell(r[c]) for c in cols) + " |" for _, r in table.iterrows()]
     ref = table.iloc[0]
     rec = table[table["variant"] == args.recommend]
+    failures = [f"- {r['variant']}: {r['failed']} of {r['seeds']} failed; first: "
+                f"{r['first_failure']}" for _, r in table.iterrows() if r["failed"]]
     verdict = ""
     if len(rec):
         r = rec.iloc[0]
@@ -203,10 +214,14 @@ A failed case (stop reason "error: ...") is counted in `failed` and left out of 
 
 {chr(10).join(lines)}
 
+{chr(10).join(failures)}
+
 {verdict}
 
 accuracy.csv holds every column (also the reference scatter and steps); accuracy.png plots
-the error against the CPU-time speed-up with the scatter and the 2-point line.
+the error against the CPU-time speed-up with the scatter and the 2-point line. Each
+variant's sweep_resolved.yaml says where it ran (its base path is relative to that
+folder), so rerun into a fresh --out rather than resuming a copied folder.
 """
     with open(os.path.join(args.out, "README.md"), "w") as fh:
         fh.write(text)

@@ -1,0 +1,18 @@
+# sweep /work/acc2/out/E10.sweep.yaml (base /work/acc2/out/../configs/paper.yaml); rerun with taichi-crusher sweep --resume
+sweep:
+  base: ../configs/paper.yaml
+  mode: product
+  axes: {}
+  seeds:
+  - 1
+  - 2
+  - 3
+  set:
+    material.youngs_modulus_gpa: 10.0
+cases:
+- case: case_000
+  seed: 1
+- case: case_001
+  seed: 2
+- case: case_002
+  seed: 3

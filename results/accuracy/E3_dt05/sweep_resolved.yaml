@@ -1,0 +1,19 @@
+# sweep /work/acc2/out/E3_dt05.sweep.yaml (base /work/acc2/out/../configs/paper.yaml); rerun with taichi-crusher sweep --resume
+sweep:
+  base: ../configs/paper.yaml
+  mode: product
+  axes: {}
+  seeds:
+  - 1
+  - 2
+  - 3
+  set:
+    material.youngs_modulus_gpa: 3.0
+    numerics.dt_safety: 0.5
+cases:
+- case: case_000
+  seed: 1
+- case: case_001
+  seed: 2
+- case: case_002
+  seed: 3

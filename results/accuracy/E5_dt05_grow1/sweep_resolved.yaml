@@ -1,0 +1,20 @@
+# sweep /work/acc2/out/E5_dt05_grow1.sweep.yaml (base /work/acc2/out/../configs/paper.yaml); rerun with taichi-crusher sweep --resume
+sweep:
+  base: ../configs/paper.yaml
+  mode: product
+  axes: {}
+  seeds:
+  - 1
+  - 2
+  - 3
+  set:
+    material.youngs_modulus_gpa: 5.0
+    numerics.dt_safety: 0.5
+    breakage.grow_speed_m_s: 1.0
+cases:
+- case: case_000
+  seed: 1
+- case: case_001
+  seed: 2
+- case: case_002
+  seed: 3

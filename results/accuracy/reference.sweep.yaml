@@ -1,0 +1,6 @@
+base: ../configs/paper.yaml
+seeds:
+- 1
+- 2
+- 3
+set: {}

@@ -1,4 +1,4 @@
-# sweep /tmp/res_wt/configs/sweeps/split.yaml (base /tmp/res_wt/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
+# sweep /work/sw/configs/sweeps/split.yaml (base /work/sw/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
 sweep:
   base: ../fast.yaml
   mode: product

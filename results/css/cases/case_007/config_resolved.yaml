@@ -21,7 +21,7 @@ feed:
   seed: 2
 material:
   density: 2650.0
-  youngs_modulus_gpa: 1.0
+  youngs_modulus_gpa: 5.0
   stiffness_ratio: 1.0
 contact:
   damping_ratio: 0.11
@@ -46,12 +46,13 @@ breakage:
   seed: 2
 numerics:
   dt: null
-  dt_safety: 0.2
+  dt_safety: 0.5
   skin_ratio: 0.2
   kernel_mode: auto
   arch: cpu
   precision: f64
   threads: null
+  max_speed_m_s: 50.0
 settle:
   max_time_s: 0.3
   kinetic_ratio: 0.001

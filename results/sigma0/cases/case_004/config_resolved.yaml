@@ -21,7 +21,7 @@ feed:
   seed: 1
 material:
   density: 2650.0
-  youngs_modulus_gpa: 1.0
+  youngs_modulus_gpa: 5.0
   stiffness_ratio: 1.0
 contact:
   damping_ratio: 0.11
@@ -46,7 +46,7 @@ breakage:
   seed: 1
 numerics:
   dt: null
-  dt_safety: 0.2
+  dt_safety: 0.5
   skin_ratio: 0.2
   kernel_mode: auto
   arch: cpu

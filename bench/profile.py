@@ -129,6 +129,7 @@ def main():
     p.add_argument("--kernel-mode", choices=("auto", "serial", "parallel"), default=None)
     p.add_argument("--threads", type=int, default=None)
     p.add_argument("--time-s", type=float, default=None, help="mantle time limit (stop.time_s)")
+    p.add_argument("--settle-s", type=float, default=None, help="settling limit (settle.max_time_s)")
     p.add_argument("--out", default=os.path.join(ROOT, "bench", "out", "profile.csv"))
     p.add_argument("--scratch", default=os.path.join(ROOT, "bench", "out", "profile_run"))
     args = p.parse_args()
@@ -138,6 +139,9 @@ def main():
     conf = dataclasses.replace(conf, numerics=dataclasses.replace(conf.numerics, **numerics))
     if args.time_s is not None:
         conf = dataclasses.replace(conf, stop=dataclasses.replace(conf.stop, time_s=args.time_s))
+    if args.settle_s is not None:
+        conf = dataclasses.replace(conf, settle=dataclasses.replace(conf.settle,
+                                                                    max_time_s=args.settle_s))
     warm = dataclasses.replace(conf, stop=dataclasses.replace(conf.stop, time_s=0.05),
                                settle=dataclasses.replace(conf.settle, max_time_s=0.02))
     t0 = time.process_time()

@@ -52,8 +52,9 @@ STATUS_TEXT = {OK: "ok", PAIR_OVERFLOW: "neighbour pair capacity exceeded",
                NON_FINITE: "non-finite position or velocity",
                ESCAPED: "ball fell below the exit plane outside the discharge opening (lost)",
                TOO_FAST: "ball faster than the speed bound ({bound:.4g} m/s, "
-                         "numerics.max_speed_m_s) (an energy blow-up: check dt, stiffness and the relaxation of "
-                         "fragment overlaps; or a bound below the flow's speeds)"}
+                         "numerics.max_speed_m_s) (an energy blow-up: check dt, stiffness "
+                         "and the relaxation of fragment overlaps; or a bound below the "
+                         "flow's speeds)"}
 
 
 @ti.data_oriented

@@ -24,8 +24,6 @@ case at E = 1 GPa had not finished after 4 minutes of parallel kernels, against
 import argparse
 import itertools
 import os
-import platform
-import subprocess
 import time
 
 import numpy as np
@@ -34,6 +32,8 @@ import yaml
 
 from taichi_crusher import sweep
 from taichi_crusher.io import write_csv
+from throughput import commit as this_commit
+from throughput import machine
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -165,13 +165,7 @@ def cell(v):
 
 def write_readme(args, table):
     """results/accuracy/README.md from the table (nothing typed by hand)."""
-    commit = args.commit or subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
-                                           capture_output=True, text=True).stdout.strip()
-    try:
-        with open("/proc/cpuinfo") as fh:
-            cpu = next(l.split(":", 1)[1].strip() for l in fh if l.startswith("model name"))
-    except (OSError, StopIteration):
-        cpu = platform.machine()
+    commit = args.commit or this_commit()
     cols = ["variant", "settings", "seeds", "failed", "wall_s_per_case", "cpu_s_per_case",
             "speedup", "speedup_cpu", "steps_ratio", "max_passing_error_pct", "P50_error_mm",
             "P80_error_mm", "events"]
@@ -197,7 +191,7 @@ def write_readme(args, table):
 
 Made by `python bench/accuracy.py --jobs 2 --seeds {' '.join(map(str, args.seeds))} --variants
 ...` (each variant a sweep over the same seeds, in its own folder here) and written by its
-comparison step; commit {commit}; machine: {os.cpu_count()} cores, {cpu}, CPU backend,
+comparison step; commit {commit}; machine: {machine()}, CPU backend,
 shared with other jobs (so CPU time per case, the process's own, is the fairer measure;
 wall time is given too).
 

@@ -20,7 +20,6 @@ rebuilds per step, commit, machine.
 """
 import argparse
 import os
-import subprocess
 import time
 
 import numpy as np
@@ -29,7 +28,7 @@ import pandas as pd
 from taichi_crusher import io, walls
 from taichi_crusher.engine import Q_CRITERION
 from taichi_crusher.simulation import Contact, Material, Simulation
-from throughput import DT, KN_PAIR, KT_PAIR, R, RHO
+from throughput import DT, KN_PAIR, KT_PAIR, R, RHO, commit, machine
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VARIANTS = {
@@ -53,12 +52,6 @@ def scene(x, L, **kw):
                      capacity=len(x), chunk_steps=10 ** 9, **kw)
     sim.add_balls(x, R, strength=np.full(len(x), 1e15) if kw.get("breakage") else None)
     return sim
-
-
-def commit():
-    out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                         cwd=ROOT)
-    return out.stdout.strip()
 
 
 def main():
@@ -97,7 +90,7 @@ def main():
     table = pd.DataFrame(rows)
     table["ratio_to_baseline"] = table["us_per_step"] / table["us_per_step"].iloc[0]
     table["commit"] = commit()
-    table["machine"] = f"{os.cpu_count()} cores"
+    table["machine"] = machine()
     print(table.to_string(index=False))
     os.makedirs(args.out, exist_ok=True)
     io.write_csv(table, os.path.join(args.out, "features.csv"))

@@ -101,34 +101,33 @@ def main():
             wall = run_variant(name, args.seeds, args.out, args.jobs)
             print(f"{name}: done ({wall:.0f} s this call)", flush=True)
     ref_s, ref_psd = load(args.out, "reference")
-    ok = ~sweep.failed(ref_s)
-    ref_c = curves(ref_psd).loc[ref_s["case"][ok]]
+    ref = ref_s[~sweep.failed(ref_s)]
+    ref_c = curves(ref_psd).loc[ref["case"]]
     ref_mean = ref_c.mean()
     scatter = max((float(np.nanmax(np.abs(ref_c.iloc[a] - ref_c.iloc[b])))
                    for a, b in itertools.combinations(range(len(ref_c)), 2)), default=np.nan)
-    ref_wall = ref_s["wall_time_s"][ok].mean()
-    ref_cpu = ref_s["cpu_time_s"][ok].mean()
     rows = []
     for name in names:
         s, psd = load(args.out, name)
-        good = ~sweep.failed(s)
-        c = curves(psd).loc[s["case"][good]]
+        bad = sweep.failed(s)
+        g = s[~bad]                                   # finished cases only
+        c = curves(psd).loc[g["case"]]
         rows.append(dict(
             variant=name, settings=", ".join(f"{k}={v}" for k, v in VARIANTS[name].items())
-            or "paper fidelity", seeds=len(s), failed=int((~good).sum()),
-            wall_s_per_case=s["wall_time_s"][good].mean(),
-            speedup=ref_wall / s["wall_time_s"][good].mean(),
-            cpu_s_per_case=s["cpu_time_s"][good].mean(),
-            speedup_cpu=ref_cpu / s["cpu_time_s"][good].mean(),
-            steps_ratio=ref_s["steps"][ok].mean() / s["steps"][good].mean(),
+            or "paper fidelity", seeds=len(s), failed=int(bad.sum()),
+            wall_s_per_case=g["wall_time_s"].mean(),
+            speedup=ref["wall_time_s"].mean() / g["wall_time_s"].mean(),
+            cpu_s_per_case=g["cpu_time_s"].mean(),
+            speedup_cpu=ref["cpu_time_s"].mean() / g["cpu_time_s"].mean(),
+            steps_ratio=ref["steps"].mean() / g["steps"].mean(),
             max_passing_error_pct=float(np.nanmax(np.abs(c.mean() - ref_mean))) if len(c) else np.nan,
-            P50_error_mm=s["P50_mm"][good].mean() - ref_s["P50_mm"][ok].mean(),
-            P80_error_mm=s["P80_mm"][good].mean() - ref_s["P80_mm"][ok].mean(),
+            P50_error_mm=g["P50_mm"].mean() - ref["P50_mm"].mean(),
+            P80_error_mm=g["P80_mm"].mean() - ref["P80_mm"].mean(),
             reference_seed_scatter_pct=scatter,
-            reference_P50_range_mm=np.ptp(ref_s["P50_mm"][ok]),
-            reference_P80_range_mm=np.ptp(ref_s["P80_mm"][ok]),
-            events=s["breakage_events"][good].mean(), steps=s["steps"][good].mean(),
-            first_failure=brief(s["stop_reason"][~good].iloc[0]) if (~good).any() else ""))
+            reference_P50_range_mm=np.ptp(ref["P50_mm"]),
+            reference_P80_range_mm=np.ptp(ref["P80_mm"]),
+            events=g["breakage_events"].mean(), steps=g["steps"].mean(),
+            first_failure=brief(s["stop_reason"][bad].iloc[0]) if bad.any() else ""))
     table = pd.DataFrame(rows)
     write_csv(table, os.path.join(args.out, "accuracy.csv"))
     print(table.to_string(index=False))

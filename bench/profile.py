@@ -41,15 +41,17 @@ from taichi_crusher import breakage, crusher, engine, io, relax, state
 from taichi_crusher import config as cfg
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PARTS = {
-    "stepping kernels": ["advance_serial", "advance_parallel"],   # kernels of each engine
-    "energies": ["energies"],
+# (owner, attribute) wrapped in place, and kernel methods wrapped on each engine
+HOST_PARTS = {
     "breakage pass": [(breakage.Breaker, "__call__")],
     "freeze": [(relax, "freeze")],
     "store round trips": [(state.ParticleStore, "to_numpy"), (state.ParticleStore, "from_numpy")],
     "setup": [(crusher, "build")],
     "writing tables": [(io, "write_csv"), (io, "write_yaml")],
 }
+KERNEL_PARTS = {"stepping kernels": ["advance_serial", "advance_parallel"],
+                "energies": ["energies"]}
+PARTS = [*KERNEL_PARTS, *HOST_PARTS]
 
 
 class Timers:
@@ -63,13 +65,11 @@ class Timers:
         self.engines = []
 
     def install(self):
-        for part, targets in PARTS.items():
-            for target in targets:
-                if isinstance(target, tuple):
-                    owner, name = target
-                    original = owner.__dict__[name]
-                    self.saved.append((owner, name, original))
-                    setattr(owner, name, self.wrap(part, original))
+        for part, targets in HOST_PARTS.items():
+            for owner, name in targets:
+                original = owner.__dict__[name]
+                self.saved.append((owner, name, original))
+                setattr(owner, name, self.wrap(part, original))
         # kernels are bound to each engine (a Taichi kernel method cannot be
         # called unbound): wrap them on every engine the pool hands out
         acquire = engine.acquire
@@ -77,10 +77,9 @@ class Timers:
         def acquire_timed(*args, **kwargs):
             e = acquire(*args, **kwargs)
             if not getattr(e, "_timed", False):
-                for part, targets in PARTS.items():
-                    for name in targets:
-                        if isinstance(name, str):
-                            setattr(e, name, self.wrap(part, getattr(e, name)))
+                for part, names in KERNEL_PARTS.items():
+                    for name in names:
+                        setattr(e, name, self.wrap(part, getattr(e, name)))
                 e._timed = True
                 self.engines.append(e)
             return e
@@ -91,10 +90,9 @@ class Timers:
         for owner, name, original in reversed(self.saved):
             setattr(owner, name, original)
         for e in self.engines:
-            for targets in PARTS.values():
-                for name in targets:
-                    if isinstance(name, str):
-                        delattr(e, name)
+            for names in KERNEL_PARTS.values():
+                for name in names:
+                    delattr(e, name)
             e._timed = False
         self.saved, self.engines = [], []
 

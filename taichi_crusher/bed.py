@@ -141,7 +141,9 @@ def relaxation_energy(relaxation, youngs_modulus=70e9, n=60, d_range=(0.012, 0.0
     sim.run(duration=max(relax_end - sim.time, 0.0) + after)
     e_end = sim.energy()
     parent_d = 2 * r
-    force = breakage.size_scaled_sigma0(parent_d, 18.2e6, 0.028, -1.1) * parent_d ** 2
+    table4 = breakage.Breaker().params       # the default (Table 4) strengths
+    force = breakage.size_scaled_sigma0(parent_d, table4["sigma0_ref"], table4["d0"],
+                                        table4["b"]) * parent_d ** 2
     k_ball = 4.0 * r * youngs_modulus        # series with a 1e13 N/m wall: ~ the ball's own
     return dict(relaxation=relaxation, youngs_modulus_gpa=youngs_modulus / 1e9, balls=n,
                 parent_d_mm=1e3 * parent_d, energy_before_j=e0["total"],

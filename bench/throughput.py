@@ -10,9 +10,15 @@ invocation so the ratios come from one run on one machine.
     python bench/throughput.py --data /work/peer_bench/data --peers --out bench/out
 
 Each of our cases runs in its own process (threads are a process setting in
-Taichi). Prints a table and writes throughput.csv: code, state, N, mode,
-threads, us_per_step, Mparticle_steps_per_s, contacts_per_particle, commit,
-machine.
+Taichi). Ball order: 'file' steps the balls in the order of the position file
+(random in space: LIGGGHTS numbers atoms as it inserted them), 'sorted' renumbers
+them by grid cell first (Simulation.sort_balls; LIGGGHTS, built on LAMMPS, keeps its
+atoms sorted in space by default: order 'own' in the table), so
+that neighbours lie close in memory and each thread owns a compact region.
+Mode 'parallel' with 1 thread runs the atomic task kernels (the GPU path), with
+more the threaded workers. Prints a table and writes throughput.csv: code,
+state, N, mode, threads, order, us_per_step, Mparticle_steps_per_s,
+contacts_per_particle, commit, machine.
 """
 import argparse
 import json
@@ -50,6 +56,8 @@ def worker(args):
                      dt=DT, skin_ratio=0.001 / R, kernel_mode=args.mode, capacity=len(x),
                      chunk_steps=10**9)
     sim.add_balls(x, R)
+    if args.order == "sorted":
+        sim.sort_balls()
     sim.run(steps=WARMUP)
     steps = STEPS.get(args.n, 100)
     t0 = time.perf_counter()
@@ -58,6 +66,20 @@ def worker(args):
     print(json.dumps(dict(us_per_step=wall / steps * 1e6, Mps=args.n * steps / wall / 1e6,
                           contacts_per_particle=2 * sim.engine.contact_count() / args.n,
                           rebuilds=int(sim.engine.rebuilds[None]))))
+
+
+def run_worker(args, n, state, mode, threads, order):
+    """One of our cases in a fresh process; its figures as a dict."""
+    cmd = [sys.executable, __file__, "--worker", "--data", args.data, "--n", str(n),
+           "--state", state, "--mode", mode, "--threads", str(threads), "--order", order]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    line = [l for l in res.stdout.splitlines() if l.startswith("{")]
+    if res.returncode or not line:
+        print(res.stderr[-2000:], file=sys.stderr)
+        raise SystemExit(f"worker failed: {' '.join(cmd)}")
+    r = json.loads(line[-1])
+    return dict(us_per_step=r["us_per_step"], Mparticle_steps_per_s=r["Mps"],
+                contacts_per_particle=r["contacts_per_particle"])
 
 
 def commit():
@@ -85,12 +107,14 @@ def main():
     p.add_argument("--states", default="settled,dilute")
     p.add_argument("--modes", default="serial,parallel")
     p.add_argument("--threads", default="1,2")
+    p.add_argument("--orders", default="sorted", help="ball orders: sorted, file or both")
     p.add_argument("--peers", action="store_true", help="also run run_peers.sh in this run")
     p.add_argument("--out", default=os.path.join(HERE, "out"))
     p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--n", type=int)
     p.add_argument("--state")
     p.add_argument("--mode")
+    p.add_argument("--order")
     args, _ = p.parse_known_args()
     if args.worker:
         args.threads = int(args.threads)
@@ -99,23 +123,15 @@ def main():
     rows = []
     for n in map(int, args.ns.split(",")):
         for state in args.states.split(","):
-            for mode in args.modes.split(","):
-                for threads in map(int, args.threads.split(",")):
-                    if mode == "serial" and threads != 1:
-                        continue
-                    cmd = [sys.executable, __file__, "--worker", "--data", args.data, "--n", str(n),
-                           "--state", state, "--mode", mode, "--threads", str(threads)]
-                    res = subprocess.run(cmd, capture_output=True, text=True)
-                    line = [l for l in res.stdout.splitlines() if l.startswith("{")]
-                    if res.returncode or not line:
-                        print(res.stderr[-2000:], file=sys.stderr)
-                        raise SystemExit(f"worker failed: {' '.join(cmd)}")
-                    r = json.loads(line[-1])
-                    rows.append(dict(code="taichi_crusher", state=state, N=n, mode=mode,
-                                     threads=threads, us_per_step=r["us_per_step"],
-                                     Mparticle_steps_per_s=r["Mps"],
-                                     contacts_per_particle=r["contacts_per_particle"]))
-                    print(rows[-1], flush=True)
+            for order in args.orders.split(","):
+                for mode in args.modes.split(","):
+                    for threads in map(int, args.threads.split(",")):
+                        if mode == "serial" and threads != 1:
+                            continue
+                        rows.append(dict(code="taichi_crusher", state=state, N=n, mode=mode,
+                                         threads=threads, order=order,
+                                         **run_worker(args, n, state, mode, threads, order)))
+                        print(rows[-1], flush=True)
     if args.peers:
         work = os.path.join(args.out, "peers")
         env = dict(os.environ, REPS="1", NS=" ".join(args.ns.split(",")), DO_YADE="0")
@@ -130,7 +146,8 @@ def main():
         for line in open(os.path.join(work, "peers.tsv")):
             code, state, n, ranks, rep, us, mps, cpp = line.split("\t")
             rows.append(dict(code=code, state=state, N=int(n), mode="mpi", threads=int(ranks),
-                             us_per_step=float(us), Mparticle_steps_per_s=float(mps),
+                             order="own", us_per_step=float(us),
+                             Mparticle_steps_per_s=float(mps),
                              contacts_per_particle=float(cpp)))
     table = pd.DataFrame(rows)
     table["commit"] = commit()

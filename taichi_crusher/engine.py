@@ -40,7 +40,7 @@ from .contact import dashpot, linear_law, series
 from .state import ParticleStore
 from .walls import WallSet
 
-OK, PAIR_OVERFLOW, OUT_OF_DOMAIN, NON_FINITE, ESCAPED, TOO_FAST = 0, 1, 2, 3, 4, 5
+OK, PAIR_OVERFLOW, OUT_OF_DOMAIN, NON_FINITE, ESCAPED, TOO_FAST, STALLED = 0, 1, 2, 3, 4, 5, 6
 STEP, PRIME, COMPLETE = 0, 1, 2   # cycle modes
 NO_BREAKAGE, Q_CRITERION, FORCE_CRITERION = 0, 1, 2   # breakage criteria (compiled in)
 #: 0-d fields a grown engine takes over (the list state is rebuilt, not copied)
@@ -54,7 +54,15 @@ STATUS_TEXT = {OK: "ok", PAIR_OVERFLOW: "neighbour pair capacity exceeded",
                TOO_FAST: "ball faster than the speed bound ({bound:.4g} m/s, "
                          "numerics.max_speed_m_s) (an energy blow-up: check dt, stiffness "
                          "and the relaxation of fragment overlaps; or a bound below the "
-                         "flow's speeds)"}
+                         "flow's speeds)",
+               STALLED: "parallel workers did not all run at once (a spin barrier gave up: "
+                        "the CPU threads are busy or fewer than numerics.threads; use "
+                        "numerics.kernel_mode: serial)"}
+#: Taichi (1.7, CPU) runs a range-for as one chunk per thread of at least this many
+#: iterations, so a loop of n_workers x THREAD_CHUNK gives each worker its own thread.
+THREAD_CHUNK = 512
+#: Spins (atomic reads, ~10 ns each) after which a barrier gives up (status STALLED).
+SPIN_LIMIT = 1 << 30
 
 
 @ti.data_oriented
@@ -69,7 +77,8 @@ class Engine:
     """
 
     def __init__(self, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                 rotation=True, local_damping=False, breakage=NO_BREAKAGE, grow=False):
+                 rotation=True, local_damping=False, breakage=NO_BREAKAGE, grow=False,
+                 workers=None):
         self.capacity = int(capacity)
         self.pair_capacity = int(pair_capacity)
         self.wall_specs = list(walls)
@@ -127,6 +136,19 @@ class Engine:
         self.max_disp2 = ti.field(float, ())
         self.rebuilds = ti.field(ti.i32, ())
         self.parity = ti.field(ti.i32, ())
+        # threaded workers (advance_threads): one per CPU thread of the runtime
+        self.n_workers = default_workers() if workers is None else int(workers)
+        nw, ncross = self.n_workers, self.pair_capacity if self.n_workers > 1 else 1
+        self.bar_count = ti.field(ti.i32, ())     # arrivals at the current barrier
+        self.bar_gen = ti.field(ti.i32, ())       # barriers completed
+        self.spin_limit = ti.field(ti.i32, ())    # spins after which a barrier gives up
+        self.disp_part = ti.field(float, nw)      # each worker's largest squared displacement
+        self.wall_acc = ti.Vector.field(7, float, (nw, max(self.n_walls, 1)))  # force, torque, power
+        self.cross_end = ti.field(ti.i32, nw)     # end of each worker's cross slots
+        # shares of contacts whose two balls belong to different workers
+        self.cross_j = ti.field(ti.i32, ncross)
+        self.cross_fc = ti.Vector.field(3, float, ncross)
+        self.cross_arm = ti.Vector.field(3, float, ncross)
 
         # dense grid (counting sort)
         self.cell_count = ti.field(ti.i32, self.n_cells)
@@ -142,6 +164,7 @@ class Engine:
         self.exit_z[None] = -np.inf
         self.max_speed2[None] = np.inf
         self.check_breakage[None] = 1
+        self.spin_limit[None] = SPIN_LIMIT
 
     # ------------------------------------------------------------------ grid
     @ti.func
@@ -164,7 +187,8 @@ class Engine:
         n = self.n_alloc[None]
         for i in range(n):
             if self.p.active[i]:
-                self.cell_count[self.cell_id(self.cell_of(self.p.x[i]))] += 1
+                cid = self.cell_id(self.cell_of(self.p.x[i]))
+                self.cell_count[cid] = self.cell_count[cid] + 1   # plain: one thread builds
         running = 0
         for cidx in range(self.n_cells):
             self.cell_start[cidx] = running
@@ -175,7 +199,7 @@ class Engine:
             if self.p.active[i]:
                 cid = self.cell_id(self.cell_of(self.p.x[i]))
                 self.cell_items[self.cell_start[cid] + self.cell_count[cid]] = i
-                self.cell_count[cid] += 1
+                self.cell_count[cid] = self.cell_count[cid] + 1   # plain: one thread builds
 
     @ti.func
     def scan_row(self, i, fill: ti.template(), new, old):
@@ -226,7 +250,7 @@ class Engine:
         if self.status[None] == OK and self.need_rebuild[None]:
             self.row_start[new, 0] = 0
             for i in range(n):
-                self.row_start[new, i + 1] += self.row_start[new, i]
+                self.row_start[new, i + 1] = self.row_start[new, i + 1] + self.row_start[new, i]
             if self.row_start[new, n] > self.pair_capacity:
                 self.status[None] = PAIR_OVERFLOW
         for i in range(n):
@@ -243,40 +267,49 @@ class Engine:
     # ------------------------------------------------------------------ motion
     @ti.func
     def kick(self, i, h):
-        self.p.v[i] += h * self.p.f[i] / self.p.mass[i]
+        # plain read-modify-write (no atomics): ball i belongs to one thread
+        self.p.v[i] = self.p.v[i] + h * self.p.f[i] / self.p.mass[i]
         if ti.static(self.rotation):
-            self.p.w[i] += h * self.p.t[i] / self.p.inertia[i]
+            self.p.w[i] = self.p.w[i] + h * self.p.t[i] / self.p.inertia[i]
+
+    @ti.func
+    def kick_drift_ball(self, i, dt, time):
+        """Kick and drift active ball i over the step from ``time``; checks it
+        (domain, speed bound, exit). Returns its squared displacement since the
+        last list build."""
+        self.kick(i, 0.5 * dt)
+        self.p.x[i] = self.p.x[i] + dt * self.p.v[i]
+        x = self.p.x[i]
+        out = 0
+        for d in ti.static(range(3)):
+            if not (x[d] >= self.domain_lo[d] and x[d] <= self.domain_hi[d]):
+                out = 1
+        if out:
+            code = OUT_OF_DOMAIN
+            if ti.math.isnan(x).any() or ti.math.isinf(x).any():
+                code = NON_FINITE
+            self.status[None] = code
+            self.bad_ball[None] = i
+        elif self.p.v[i].norm_sqr() > self.max_speed2[None]:
+            self.status[None] = TOO_FAST
+            self.bad_ball[None] = i
+        elif x[2] < self.exit_z[None]:
+            if x[0] * x[0] + x[1] * x[1] < self.exit_r2[None]:
+                self.p.active[i] = 0
+                self.p.exit_time[i] = time + dt
+                ti.atomic_add(self.exited[None], 1)
+            else:
+                self.status[None] = ESCAPED
+                self.bad_ball[None] = i
+        return (x - self.p.x_build[i]).norm_sqr()
 
     @ti.func
     def kick_drift_phase(self, dt):
         n = self.n_alloc[None]
+        time = self.time[None]
         for i in range(n):
             if self.status[None] == OK and self.p.active[i]:
-                self.kick(i, 0.5 * dt)
-                self.p.x[i] += dt * self.p.v[i]
-                x = self.p.x[i]
-                out = 0
-                for d in ti.static(range(3)):
-                    if not (x[d] >= self.domain_lo[d] and x[d] <= self.domain_hi[d]):
-                        out = 1
-                if out:
-                    code = OUT_OF_DOMAIN
-                    if ti.math.isnan(x).any() or ti.math.isinf(x).any():
-                        code = NON_FINITE
-                    self.status[None] = code
-                    self.bad_ball[None] = i
-                elif self.p.v[i].norm_sqr() > self.max_speed2[None]:
-                    self.status[None] = TOO_FAST
-                    self.bad_ball[None] = i
-                elif x[2] < self.exit_z[None]:
-                    if x[0] * x[0] + x[1] * x[1] < self.exit_r2[None]:
-                        self.p.active[i] = 0
-                        self.p.exit_time[i] = self.time[None] + dt
-                        self.exited[None] += 1
-                    else:
-                        self.status[None] = ESCAPED
-                        self.bad_ball[None] = i
-                ti.atomic_max(self.max_disp2[None], (x - self.p.x_build[i]).norm_sqr())
+                ti.atomic_max(self.max_disp2[None], self.kick_drift_ball(i, dt, time))
         # top-level statements: one serial task (a parallel loop of 1 costs tens of us)
         if self.status[None] == OK:
             self.time[None] += dt
@@ -288,18 +321,21 @@ class Engine:
 
     # ------------------------------------------------------------------ forces
     @ti.func
-    def wall_forces(self, i, dt_inc):
-        """Gravity and wall contacts of ball i (sets f, t of ball i)."""
+    def wall_forces(self, i, dt_inc, time, threaded: ti.template(), tid):
+        """Gravity and wall contacts of ball i at ``time`` (sets f, t of ball i).
+
+        The walls' totals go to walls.force/torque/power, or with ``threaded``
+        to worker ``tid``'s row of wall_acc (summed once all workers are done).
+        """
         m = self.p.mass[i]
         xi = self.p.x[i]
-        ri = self.contact_radius(i)
+        ri = self.contact_radius(i, time)
         if ti.static(self.grow):
             self.rc[i] = ri
         f = m * self.gravity[None]
         tq = ti.Vector([0.0, 0.0, 0.0])
         stress = ti.Matrix.zero(float, 3, 3)
         fmax = 0.0
-        time = self.time[None]
         for k in range(self.n_walls):
             touching = 0
             if self.walls.active[k]:
@@ -322,9 +358,15 @@ class Engine:
                     if ti.static(self.breakage):
                         stress += (xc - xi).outer_product(fc)
                         fmax = ti.max(fmax, fc.norm())
-                    self.walls.force[k] -= fc
-                    self.walls.torque[k] -= (xc - self.walls.reference(k, time)).cross(fc)
-                    self.walls.power[k] += fc.dot(vwall)
+                    arm = xc - self.walls.reference(k, time)
+                    if ti.static(threaded):   # plain stores: only worker tid writes its row
+                        tw = arm.cross(fc)
+                        self.wall_acc[tid, k] = self.wall_acc[tid, k] + ti.Vector(
+                            [-fc[0], -fc[1], -fc[2], -tw[0], -tw[1], -tw[2], fc.dot(vwall)])
+                    else:
+                        self.walls.force[k] -= fc
+                        self.walls.torque[k] -= arm.cross(fc)
+                        self.walls.power[k] += fc.dot(vwall)
             if not touching:
                 self.wall_fs[i, k] = ti.Vector([0.0, 0.0, 0.0])
         self.p.f[i] = f
@@ -334,14 +376,14 @@ class Engine:
             self.max_force[i] = fmax
 
     @ti.func
-    def contact_radius(self, i):
+    def contact_radius(self, i, time):
         """Radius ball i has in its contacts: its radius, except for a fragment
         still growing into place (relaxation 'grow', physics.md §4), whose contact
         radius grows linearly from grow0 x radius at its birth_time to the full
         radius at relax_until. Its mass is the full fragment's from birth."""
         r = self.p.radius[i]
         if ti.static(self.grow):
-            t = self.time[None]
+            t = time
             t1 = self.p.relax_until[i]
             if t < t1:
                 g0 = self.p.grow0[i]
@@ -357,9 +399,14 @@ class Engine:
         return r
 
     @ti.func
-    def pair_forces(self, i, dt_inc):
-        """Contacts of the pairs (i, j > i) in row i: adds to both balls."""
-        cur = self.parity[None]
+    def pair_forces(self, i, dt_inc, cur, threaded: ti.template(), hi, c):
+        """Contacts of the pairs (i, j > i) in row i of list buffer ``cur``: adds to both balls.
+
+        threaded: row i belongs to a worker that owns balls up to ``hi`` (excl.);
+        a partner j >= hi belongs to a later worker, so its share (force on i,
+        lever arm from j) goes to cross slot c, c + 1, ... for its owner to
+        gather. Returns the next free cross slot.
+        """
         xi = self.p.x[i]
         ri = self.pass_radius(i)
         mi = self.p.mass[i]
@@ -373,13 +420,16 @@ class Engine:
             dist2 = d.norm_sqr()
             rsum = ri + self.pass_radius(j)
             fs_new = ti.Vector([0.0, 0.0, 0.0])
+            fc = ti.Vector([0.0, 0.0, 0.0])
+            arm_j = ti.Vector([0.0, 0.0, 0.0])
             if self.p.active[j] and dist2 < rsum * rsum:
                 dist = ti.sqrt(dist2)
                 nrm = d / dist
                 delta = rsum - dist
                 xc = xi + (ri - 0.5 * delta) * nrm
+                arm_j = xc - self.p.x[j]
                 vi = self.p.v[i] + self.p.w[i].cross(xc - xi)
-                vj = self.p.v[j] + self.p.w[j].cross(xc - self.p.x[j])
+                vj = self.p.v[j] + self.p.w[j].cross(arm_j)
                 mj = self.p.mass[j]
                 mc = mi * mj / (mi + mj)
                 kn = series(self.p.kn[i], self.p.kn[j])
@@ -391,22 +441,54 @@ class Engine:
                 fs_new = fs
                 fi += fc
                 ti_ += (xc - xi).cross(fc)
-                self.p.f[j] -= fc
-                if ti.static(self.rotation):
-                    self.p.t[j] -= (xc - self.p.x[j]).cross(fc)
                 if ti.static(self.breakage):
                     si += (xc - xi).outer_product(fc)
-                    self.stress_sum[j] -= (xc - self.p.x[j]).outer_product(fc)
-                    size = fc.norm()
-                    fmi = ti.max(fmi, size)
-                    ti.atomic_max(self.max_force[j], size)
+                    fmi = ti.max(fmi, fc.norm())
+                if ti.static(not threaded):
+                    self.apply_share(j, fc, arm_j, False)
+                elif j < hi:
+                    self.apply_share(j, fc, arm_j, True)
+            if ti.static(threaded):
+                if j >= hi:
+                    self.cross_j[c] = j
+                    self.cross_fc[c] = fc
+                    self.cross_arm[c] = arm_j
+                    c += 1
             self.nb_fs[cur, kk] = fs_new
-        self.p.f[i] += fi
-        if ti.static(self.rotation):
-            self.p.t[i] += ti_
-        if ti.static(self.breakage):
-            self.stress_sum[i] += si
-            ti.atomic_max(self.max_force[i], fmi)
+        if ti.static(threaded):   # the worker owns ball i: plain read-modify-write
+            self.p.f[i] = self.p.f[i] + fi
+            if ti.static(self.rotation):
+                self.p.t[i] = self.p.t[i] + ti_
+            if ti.static(self.breakage):
+                self.stress_sum[i] = self.stress_sum[i] + si
+                self.max_force[i] = ti.max(self.max_force[i], fmi)
+        else:                     # atomic in parallel tasks (demoted in serial code)
+            self.p.f[i] += fi
+            if ti.static(self.rotation):
+                self.p.t[i] += ti_
+            if ti.static(self.breakage):
+                self.stress_sum[i] += si
+                ti.atomic_max(self.max_force[i], fmi)
+        return c
+
+    @ti.func
+    def apply_share(self, j, fc, arm_j, plain: ti.template()):
+        """Ball j's share of a contact whose force on its partner is fc (lever arm
+        from j): plain read-modify-write when one worker owns j, else atomic."""
+        if ti.static(plain):
+            self.p.f[j] = self.p.f[j] - fc
+            if ti.static(self.rotation):
+                self.p.t[j] = self.p.t[j] - arm_j.cross(fc)
+            if ti.static(self.breakage):
+                self.stress_sum[j] = self.stress_sum[j] - arm_j.outer_product(fc)
+                self.max_force[j] = ti.max(self.max_force[j], fc.norm())
+        else:
+            self.p.f[j] -= fc
+            if ti.static(self.rotation):
+                self.p.t[j] -= arm_j.cross(fc)
+            if ti.static(self.breakage):
+                self.stress_sum[j] -= arm_j.outer_product(fc)
+                ti.atomic_max(self.max_force[j], fc.norm())
 
     @ti.func
     def reaches_strength(self, i):
@@ -428,8 +510,10 @@ class Engine:
     def force_phases(self, dt_inc, kick):
         """Forces at the current state, then (if ``kick``) the closing half kick."""
         n = self.n_alloc[None]
+        time = self.time[None]
+        cur = self.parity[None]
         if self.status[None] == OK:   # serial task
-            self.walls.cache_poses(self.time[None])
+            self.walls.cache_poses(time)
             for k in range(self.n_walls):
                 if self.status[None] == OK:
                     self.walls.force[k] = ti.Vector([0.0, 0.0, 0.0])
@@ -437,33 +521,38 @@ class Engine:
                     self.walls.power[k] = 0.0
         for i in range(n):
             if self.status[None] == OK and self.p.active[i]:
-                self.wall_forces(i, dt_inc)
+                self.wall_forces(i, dt_inc, time, False, 0)
         for i in range(n):
             if self.status[None] == OK and self.p.active[i]:
-                self.pair_forces(i, dt_inc)
+                self.pair_forces(i, dt_inc, cur, False, n, 0)
         for i in range(n):
             if self.status[None] == OK and self.p.active[i]:
-                if ti.static(self.local_damping):
-                    a = self.alpha[None]
-                    f = self.p.f[i]
-                    v = self.p.v[i]
-                    tq = self.p.t[i]
-                    w = self.p.w[i]
-                    for d in ti.static(range(3)):
-                        f[d] -= a * ti.abs(f[d]) * ti.math.sign(v[d])
-                        tq[d] -= a * ti.abs(tq[d]) * ti.math.sign(w[d])
-                    self.p.f[i] = f
-                    self.p.t[i] = tq
-                if kick:
-                    self.kick(i, 0.5 * self.dt[None])
-                if ti.static(self.breakage):
-                    if self.check_breakage[None] and self.p.strength[i] > 0.0:
-                        if self.reaches_strength(i):
-                            slot = ti.atomic_add(self.broken_count[None], 1)
-                            self.broken[slot] = i
+                self.finish_ball(i, kick)
         # top-level statements: one serial task (a parallel loop of 1 costs tens of us)
         if self.status[None] == OK and kick:
             self.steps_done[None] += 1
+
+    @ti.func
+    def finish_ball(self, i, kick):
+        """Local damping, the closing half kick (if ``kick``), the breakage test of ball i."""
+        if ti.static(self.local_damping):
+            a = self.alpha[None]
+            f = self.p.f[i]
+            v = self.p.v[i]
+            tq = self.p.t[i]
+            w = self.p.w[i]
+            for d in ti.static(range(3)):
+                f[d] -= a * ti.abs(f[d]) * ti.math.sign(v[d])
+                tq[d] -= a * ti.abs(tq[d]) * ti.math.sign(w[d])
+            self.p.f[i] = f
+            self.p.t[i] = tq
+        if kick:
+            self.kick(i, 0.5 * self.dt[None])
+        if ti.static(self.breakage):
+            if self.check_breakage[None] and self.p.strength[i] > 0.0:
+                if self.reaches_strength(i):
+                    slot = ti.atomic_add(self.broken_count[None], 1)
+                    self.broken[slot] = i
 
     @ti.func
     def cycle(self, mode):
@@ -510,12 +599,159 @@ class Engine:
         return (self.status[None] != OK) + (self.broken_count[None] > 0)
 
     def advance_parallel(self, nsteps):
-        """``nsteps`` steps, each phase a parallel task."""
+        """``nsteps`` steps, each phase a parallel task (atomic sums: the GPU path)."""
         for _ in range(nsteps):
             if self.parallel_kick_drift():
                 self.parallel_rebuild()
             if self.parallel_forces():
                 break
+
+    def advance(self, nsteps, serial):
+        """``nsteps`` steps: serial-fused, or in parallel (CPU: threaded workers)."""
+        if serial:
+            self.advance_serial(nsteps, STEP)
+        elif self.n_workers > 1:
+            self.advance_threads(nsteps)
+        else:
+            self.advance_parallel(nsteps)
+
+    # ------------------------------------------------------------------ threads
+    @ti.func
+    def barrier(self, g):
+        """Spin barrier of the workers of advance_threads (g: barriers this worker
+        has passed; returns g + 1). A spinning worker leaves when the status is no
+        longer OK, and gives up with STALLED after SPIN_LIMIT spins (a worker that
+        never started would otherwise hang the process)."""
+        if ti.atomic_add(self.bar_count[None], 1) == self.n_workers - 1:
+            ti.atomic_sub(self.bar_count[None], self.n_workers)
+            ti.atomic_add(self.bar_gen[None], 1)
+        else:
+            spins = 0
+            while ti.atomic_or(self.bar_gen[None], 0) == g:
+                spins += 1
+                if ti.atomic_or(self.status[None], 0) != OK:
+                    break
+                if spins > self.spin_limit[None]:
+                    self.status[None] = STALLED
+        return g + 1
+
+    @ti.func
+    def share(self, tid):
+        """Slots [lo, hi) of worker tid (contiguous, equal counts)."""
+        n = self.n_alloc[None]
+        per = (n + self.n_workers - 1) // self.n_workers
+        lo = ti.min(tid * per, n)
+        return lo, ti.min(lo + per, n)
+
+    @ti.func
+    def worker(self, tid, nsteps):
+        """Worker tid of advance_threads: the steps of the serial code for its own
+        balls, between barriers. It writes only its own balls (plain stores, no
+        atomics): a contact whose partner j belongs to a later worker leaves j's
+        share in a cross slot, which j's owner adds after the pair pass."""
+        lo, hi = self.share(tid)
+        g = self.bar_gen[None]
+        dt = self.dt[None]
+        time = self.time[None]
+        cur = self.parity[None]
+        n = self.n_alloc[None]
+        done = 0
+        while done < nsteps:
+            if ti.atomic_or(self.status[None], 0) != OK or \
+                    ti.atomic_or(self.broken_count[None], 0) != 0:
+                break
+            disp2 = 0.0
+            for i in range(lo, hi):
+                if self.p.active[i]:
+                    disp2 = ti.max(disp2, self.kick_drift_ball(i, dt, time))
+            self.disp_part[tid] = disp2
+            g = self.barrier(g)                           # every ball has moved
+            if ti.atomic_or(self.status[None], 0) != OK:
+                break
+            time += dt
+            if tid == 0:
+                self.time[None] = time
+            rebuild = self.need_rebuild[None]
+            for t in range(self.n_workers):
+                if self.disp_part[t] > 0.25 * self.skin * self.skin:
+                    rebuild = 1
+            if rebuild:
+                if tid == 0:
+                    self.build_grid()
+                g = self.barrier(g)                       # grid built
+                new = 1 - cur
+                for i in range(lo, hi):
+                    count = 0
+                    if self.p.active[i]:
+                        count = self.scan_row(i, False, new, cur)
+                    self.row_start[new, i + 1] = count
+                g = self.barrier(g)                       # rows counted
+                if tid == 0:
+                    self.row_start[new, 0] = 0
+                    for i in range(n):
+                        self.row_start[new, i + 1] = self.row_start[new, i + 1] + self.row_start[new, i]
+                    if self.row_start[new, n] > self.pair_capacity:
+                        self.status[None] = PAIR_OVERFLOW
+                g = self.barrier(g)                       # row starts summed
+                if ti.atomic_or(self.status[None], 0) != OK:
+                    break                                 # list intact: the host grows
+                for i in range(lo, hi):
+                    if self.p.active[i]:
+                        self.scan_row(i, True, new, cur)
+                    self.p.x_build[i] = self.p.x[i]
+                cur = new
+                if tid == 0:
+                    self.parity[None] = new
+                    self.need_rebuild[None] = 0
+                    self.rebuilds[None] += 1
+            self.walls.cache_poses(time)                  # every worker: the same values
+            for k in range(self.n_walls):
+                self.wall_acc[tid, k] = ti.Vector.zero(float, 7)
+            for i in range(lo, hi):
+                if self.p.active[i]:
+                    self.wall_forces(i, dt, time, True, tid)
+            if ti.static(self.grow):
+                g = self.barrier(g)                       # every contact radius stored
+            c = self.row_start[cur, lo]
+            for i in range(lo, hi):
+                if self.p.active[i]:
+                    c = self.pair_forces(i, dt, cur, True, hi, c)
+            self.cross_end[tid] = c
+            g = self.barrier(g)                           # every share computed
+            for t in range(tid):
+                lo_t, hi_t = self.share(t)
+                for cc in range(self.row_start[cur, lo_t], self.cross_end[t]):
+                    j = self.cross_j[cc]
+                    if j >= lo and j < hi:
+                        self.apply_share(j, self.cross_fc[cc], self.cross_arm[cc], True)
+            if tid == 0:
+                for k in range(self.n_walls):
+                    total = ti.Vector.zero(float, 7)
+                    for t in range(self.n_workers):
+                        total += self.wall_acc[t, k]
+                    self.walls.force[k] = ti.Vector([total[0], total[1], total[2]])
+                    self.walls.torque[k] = ti.Vector([total[3], total[4], total[5]])
+                    self.walls.power[k] = total[6]
+            for i in range(lo, hi):
+                if self.p.active[i]:
+                    self.finish_ball(i, True)
+            done += 1
+            g = self.barrier(g)                           # step complete
+        if tid == 0:
+            self.steps_done[None] += done
+
+    @ti.kernel
+    def advance_threads(self, nsteps: ti.i32):
+        """``nsteps`` steps by n_workers workers in one launch, one per CPU thread,
+        synchronised by spin barriers (a parallel task costs tens of microseconds
+        to start on these CPUs; a barrier well under one). Stops early on a status
+        or a breakage like advance_serial. Deterministic for a given thread count
+        (no atomic sums); agrees with the serial kernel to round-off."""
+        self.bar_count[None] = 0      # serial task: a worker that left early may have arrived
+        ti.loop_config(parallelize=self.n_workers)
+        for slot in range(self.n_workers * THREAD_CHUNK):
+            if slot % THREAD_CHUNK == 0:
+                self.worker(slot // THREAD_CHUNK, nsteps)
 
     def prime(self):
         """Grid, list and forces for the current state (no time passes)."""
@@ -543,13 +779,13 @@ class Engine:
             if self.p.active[i]:
                 m = self.p.mass[i]
                 xi = self.p.x[i]
-                ri = self.contact_radius(i)
+                ri = self.contact_radius(i, time)
                 ek += 0.5 * m * self.p.v[i].norm_sqr()
                 er += 0.5 * self.p.inertia[i] * self.p.w[i].norm_sqr()
                 eg -= m * self.gravity[None].dot(xi)
                 for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
                     j = self.nb_j[cur, kk]
-                    rsum = ri + self.contact_radius(j)
+                    rsum = ri + self.contact_radius(j, time)
                     dist = (self.p.x[j] - xi).norm()
                     if self.p.active[j] and dist < rsum:
                         kn = series(self.p.kn[i], self.p.kn[j])
@@ -609,12 +845,12 @@ class Engine:
     # ------------------------------------------------------------------ reuse
     @staticmethod
     def key(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin, rotation=True,
-            local_damping=False, breakage=NO_BREAKAGE, grow=False):
+            local_damping=False, breakage=NO_BREAKAGE, grow=False, workers=None):
         """Everything the compiled kernels depend on: equal keys can share an engine."""
         return (int(capacity), int(pair_capacity), WallSet.shape_of(walls),
                 tuple(map(float, domain_lo)), tuple(map(float, domain_hi)), float(cell_size),
                 float(skin), bool(rotation), bool(local_damping), int(breakage),
-                bool(grow))
+                bool(grow), default_workers() if workers is None else int(workers))
 
     @ti.kernel
     def _clear_lists(self):
@@ -652,6 +888,61 @@ class Engine:
         rows = np.repeat(np.arange(n), np.diff(start))
         return np.column_stack([rows, nbj])
 
+    def cell_order(self):
+        """Allocated slots ordered by grid cell (x-major, as the grid numbers its
+        cells), inactive slots last; a stable sort, so balls of one cell keep
+        their relative order."""
+        n = int(self.n_alloc[None])
+        data = self.p.to_numpy(n)
+        ix = np.floor((data["x"] - np.asarray(self.domain_lo)) / self.cell_size).astype(np.int64)
+        ix = np.clip(ix, 0, np.asarray(self.dims) - 1)
+        cid = (ix[:, 0] * self.dims[1] + ix[:, 1]) * self.dims[2] + ix[:, 2]
+        cid[data["active"] == 0] = self.n_cells
+        return np.argsort(cid, kind="stable")
+
+    def permute(self, order):
+        """Renumber the allocated slots: new slot k holds old slot order[k].
+
+        Ball data, wall contact history and the pair list (with its shear
+        history, re-oriented where a pair's lower slot changes) move with the
+        balls; the list is rebuilt at the next step. Idents do not change.
+        """
+        n = int(self.n_alloc[None])
+        order = np.asarray(order, np.int64)
+        if sorted(order.tolist()) != list(range(n)):
+            raise ValueError("permute: order must be a permutation of the allocated slots")
+        if int(self.broken_count[None]):
+            raise RuntimeError("permute: broken balls are pending (handle them first)")
+        data = self.p.to_numpy(n)
+        self.p.from_numpy({name: values[order] for name, values in data.items()})
+        wfs = self.wall_fs.to_numpy()
+        wfs[:n] = wfs[order]
+        self.wall_fs.from_numpy(wfs)
+        new_of = np.empty(n, np.int64)
+        new_of[order] = np.arange(n)
+        cur = int(self.parity[None])
+        start = self.row_start.to_numpy()[cur, : n + 1]
+        npairs = int(start[-1])
+        rows = new_of[np.repeat(np.arange(n), np.diff(start))]
+        cols = new_of[self.nb_j.to_numpy()[cur, :npairs]]
+        fs = self.nb_fs.to_numpy()[cur, :npairs]
+        flip = rows > cols                      # the history is stored as the force on the row ball
+        rows, cols = np.where(flip, cols, rows), np.where(flip, rows, cols)
+        fs = np.where(flip[:, None], -fs, fs)
+        by_row = np.lexsort((cols, rows))
+        rs = self.row_start.to_numpy()
+        rs[cur, 0] = 0
+        rs[cur, 1: n + 1] = np.cumsum(np.bincount(rows, minlength=n))
+        rs[cur, n + 1:] = npairs
+        nbj = self.nb_j.to_numpy()
+        nbj[cur, :npairs] = cols[by_row]
+        nbf = self.nb_fs.to_numpy()
+        nbf[cur, :npairs] = fs[by_row]
+        self.row_start.from_numpy(rs)
+        self.nb_j.from_numpy(nbj)
+        self.nb_fs.from_numpy(nbf)
+        self.need_rebuild[None] = 1
+
     def copy_from(self, other):
         """Copy balls, scalars, wall state and contact history from ``other``."""
         n = int(other.n_alloc[None])
@@ -688,8 +979,14 @@ class Engine:
 _POOL = {}
 
 
+def default_workers():
+    """Workers of the threaded kernel: the runtime's CPU threads (1 on a GPU)."""
+    cfg = ti.lang.impl.current_cfg()
+    return int(cfg.cpu_max_num_threads) if cfg.arch == ti.cpu else 1
+
+
 def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-            rotation=True, local_damping=False, breakage=NO_BREAKAGE, grow=False):
+            rotation=True, local_damping=False, breakage=NO_BREAKAGE, grow=False, workers=None):
     """An engine for ``owner``: a free pooled one with the same key (reset), or a new one.
 
     Compiling the step kernel for a new engine takes seconds (its fields are new),
@@ -697,7 +994,7 @@ def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_si
     later scenes of the same shape (test suites, sweep cases in one process).
     """
     key = Engine.key(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                     rotation, local_damping, breakage, grow)
+                     rotation, local_damping, breakage, grow, workers)
     for engine, ref in _POOL.get(key, []):
         if ref() is None:
             engine.reset(walls)
@@ -705,6 +1002,6 @@ def acquire(owner, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_si
                          [(engine, weakref.ref(owner))]
             return engine
     engine = Engine(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                    rotation, local_damping, breakage, grow)
+                    rotation, local_damping, breakage, grow, workers)
     _POOL.setdefault(key, []).append((engine, weakref.ref(owner)))
     return engine

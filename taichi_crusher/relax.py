@@ -110,7 +110,7 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
         peak = 0.0
         while cycles < max_cycles and residual > tolerance:
             e = sim.engine           # may have grown
-            e.advance_serial(chunk, 0) if sim.serial() else e.advance_parallel(chunk)
+            e.advance(chunk, sim.serial())
             sim._check()
             cycles += chunk
             residual = sim.engine.max_fresh_overlap(birth)

@@ -18,7 +18,7 @@ import numpy as np
 
 from . import runtime
 from . import engine as engine_pool
-from .engine import OK, PAIR_OVERFLOW, STATUS_TEXT, STEP
+from .engine import OK, PAIR_OVERFLOW, STALLED, STATUS_TEXT
 
 #: Below this many balls one serial launch of many steps beats parallel (atomic,
 #: multi-task) launches on the 2-core reference machine: bench/throughput.py measured
@@ -180,6 +180,18 @@ class Simulation:
         self._primed = False
         return np.arange(total - k, total)
 
+    def sort_balls(self):
+        """Renumber the slots in grid-cell order, so that neighbours lie close in
+        memory (and each thread's share of the balls is a compact region).
+
+        The physics does not change (bitwise, in the serial mode, up to the order
+        of force sums); slots returned earlier by add_balls no longer name the
+        same balls, idents do. Returns the order (new slot k = old slot order[k]).
+        """
+        order = self.engine.cell_order()
+        self.engine.permute(order)
+        return order
+
     def balls(self):
         """Active balls as a dict of numpy arrays."""
         data = self.engine.p.to_numpy(self.n)
@@ -259,10 +271,7 @@ class Simulation:
             if todo <= 0:
                 return
             todo = min(todo, self.chunk_steps)
-            if self.serial():
-                self.engine.advance_serial(todo, STEP)
-            else:
-                self.engine.advance_parallel(todo)
+            self.engine.advance(todo, self.serial())
             self._check()
             count = int(self.engine.broken_count[None])
             if count:
@@ -279,7 +288,7 @@ class Simulation:
             self, e.capacity if capacity is None else capacity,
             e.pair_capacity if pair_capacity is None else pair_capacity, e.wall_specs,
             e.domain_lo, e.domain_hi, e.cell_size, e.skin, e.rotation, e.local_damping, e.breakage,
-            e.grow)
+            e.grow, e.n_workers)
         self.engine.copy_from(old)
 
     def _check(self):
@@ -299,6 +308,9 @@ class Simulation:
                 self.engine.prime()
             self._check()
             return
+        if status == STALLED:
+            raise SimulationError(f"step {self.steps}, t = {self.time:.6g} s: "
+                                  + STATUS_TEXT[STALLED])
         i = int(e.bad_ball[None])
         x = e.p.x[i].to_numpy()
         v = e.p.v[i].to_numpy()

@@ -1,0 +1,162 @@
+"""Threaded workers (Engine.advance_threads) and slot sorting (Simulation.sort_balls).
+
+The threaded kernel runs the serial code's steps with each worker owning a
+contiguous share of the slots; only the order of force sums differs, so it must
+agree with the serial kernel to round-off, be bitwise deterministic for a given
+thread count, and stop on the same events. Sorting slots by grid cell renumbers
+the balls, not the physics.
+"""
+import numpy as np
+import pytest
+
+from taichi_crusher import engine as engine_pool, feed, walls
+from taichi_crusher.engine import Q_CRITERION, STALLED
+from taichi_crusher.simulation import Contact, Material, Simulation, SimulationError
+
+
+def threads():
+    return Simulation(domain=([0] * 3, [1] * 3)).engine.n_workers
+
+
+def box_scene(mode, n=300, seed=5, capacity=None, pair_capacity=None, exit_hole=False):
+    """Polydisperse balls thrown about a box with friction (several list rebuilds)."""
+    rng = np.random.default_rng(seed)
+    d = np.concatenate([rng.uniform(0.01, 0.02, n // 3), rng.uniform(0.003, 0.006, n - n // 3)])
+    x = feed.place_in_box(d, [0, 0, 0], [0.12] * 3, rng)
+    sim = Simulation(domain=([-0.01, -0.01, -0.2], [0.13] * 3), walls=walls.box([0] * 3, [0.12] * 3),
+                     max_radius=0.01, material=Material(youngs_modulus=1e8),
+                     contact=Contact(damping_ratio=0.05, friction=0.5), kernel_mode=mode,
+                     capacity=capacity or n, pair_capacity=pair_capacity)
+    sim.add_balls(x, d / 2, v=rng.normal(0, 1.0, (n, 3)), w=rng.normal(0, 50.0, (n, 3)))
+    if exit_hole:      # no floor: balls falling below z = 0 leave the scene
+        sim.delete_wall("zlo")
+        sim.engine.exit_z[None] = 0.0
+        sim.engine.exit_r2[None] = 1.0
+    return sim
+
+
+def by_ident(sim, name):
+    b = sim.balls()
+    return b[name][np.argsort(b["ident"])]
+
+
+def test_the_runtime_has_a_worker_per_thread():
+    """One worker per CPU thread of the runtime (the CI machine has 2)."""
+    assert threads() >= 1
+    if threads() == 1:
+        pytest.skip("one CPU thread: the parallel mode runs the atomic task kernels")
+
+
+def test_threaded_workers_agree_with_serial_and_are_deterministic():
+    """Same steps, rebuilds, wall loads and trajectories as the serial kernel to
+    round-off over 3,000 steps of a frictional polydisperse gas; bitwise the same
+    in two threaded runs."""
+    a, b, c = box_scene("serial"), box_scene("parallel"), box_scene("parallel")
+    for sim in (a, b, c):
+        sim.run(steps=3000)
+    assert a.steps == b.steps == 3000
+    assert a.engine.rebuilds[None] == b.engine.rebuilds[None] >= 5
+    for name in ("x", "v", "w"):
+        scale = np.max(np.abs(by_ident(a, name)))
+        assert np.max(np.abs(by_ident(a, name) - by_ident(b, name))) < 1e-9 * scale
+        np.testing.assert_array_equal(by_ident(b, name), by_ident(c, name))
+    for wall in ("xlo", "zlo", "zhi"):
+        fa, fb = a.wall_load(wall)[0], b.wall_load(wall)[0]
+        assert np.allclose(fa, fb, rtol=1e-6, atol=1e-9 * max(1.0, np.abs(fa).max()))
+    assert abs(a.energy()["total"] - b.energy()["total"]) < 1e-9 * abs(a.energy()["total"])
+
+
+def test_threaded_exits_and_pair_overflow_growth():
+    """Balls leave through a hole at the same steps; a pair capacity that
+    overflows mid-run grows and the run goes on to the same state as a roomy one."""
+    a = box_scene("serial", exit_hole=True)
+    b = box_scene("parallel", exit_hole=True, pair_capacity=8)
+    a.run(steps=4000)
+    b.run(steps=4000)
+    assert b.engine.pair_capacity > 8
+    assert a.engine.exited[None] == b.engine.exited[None] > 0
+    ea = a.engine.p.to_numpy(a.n)
+    eb = b.engine.p.to_numpy(b.n)
+    left_a = np.sort(ea["ident"][ea["active"] == 0])
+    left_b = np.sort(eb["ident"][eb["active"] == 0])
+    np.testing.assert_array_equal(left_a, left_b)
+    ta = ea["exit_time"][np.argsort(ea["ident"])]
+    tb = eb["exit_time"][np.argsort(eb["ident"])]
+    np.testing.assert_allclose(ta, tb, rtol=0, atol=1e-12)
+    assert np.max(np.abs(by_ident(a, "x") - by_ident(b, "x"))) < 1e-9
+
+
+def test_threaded_breakage_stops_on_the_same_step():
+    """A platen crushing a bed: the first breakage events come on the same steps
+    with the same balls in both kernel modes."""
+    def crush(mode):
+        rng = np.random.default_rng(3)
+        d = rng.uniform(0.01, 0.02, 120)
+        x = feed.place_in_box(d, [0, 0, 0], [0.1, 0.1, 0.1], rng)
+        platen = walls.Plane(name="platen", point=(0, 0, 0.1), normal=(0, 0, -1), velocity=(0, 0, -2.0))
+        sim = Simulation(domain=([-0.01] * 3, [0.11] * 3),
+                         walls=list(walls.box([0] * 3, [0.1] * 3)) + [platen], max_radius=0.01,
+                         material=Material(youngs_modulus=1e9), kernel_mode=mode,
+                         breakage=Q_CRITERION, capacity=120)
+        sim.add_balls(x, d / 2, strength=np.full(len(d), 2e5))
+        events = []
+
+        def record(s, slots):
+            events.append((s.steps, sorted(s.engine.p.to_numpy(s.n)["ident"][slots].tolist())))
+            if len(events) < 3:
+                data = s.engine.p.to_numpy(s.n)
+                data["strength"][slots] = 0.0     # no split: just go on to the next event
+                s.engine.p.from_numpy(data)
+        sim.run(duration=0.012, on_breakage=record)
+        return events
+    serial, parallel = crush("serial"), crush("parallel")
+    assert len(serial) >= 3
+    assert parallel[:3] == serial[:3]
+
+
+def test_a_barrier_that_waits_in_vain_stops_with_a_diagnostic():
+    """More workers than CPU threads cannot all run at once: the barrier gives up
+    (status STALLED) after its spin limit instead of hanging, and the run stops
+    naming the cause."""
+    sim = box_scene("parallel", n=60)
+    e = sim.engine
+    sim.engine = engine_pool.acquire(sim, e.capacity, e.pair_capacity, e.wall_specs, e.domain_lo,
+                                     e.domain_hi, e.cell_size, e.skin,
+                                     workers=e.n_workers + 1)   # one more than the pool's threads
+    sim.engine.copy_from(e)
+    sim.engine.spin_limit[None] = 200_000
+    with pytest.raises(SimulationError, match="parallel workers did not all run at once"):
+        sim.run(steps=100)
+    assert int(sim.engine.status[None]) == STALLED
+
+
+def test_sorting_slots_keeps_the_physics():
+    """sort_balls() mid-run renumbers slots in cell order; ball data, wall history
+    and shear-spring history move with the balls, so the run goes on as an
+    unsorted twin does (to round-off: only the order of force sums changes)."""
+    a, b = box_scene("serial"), box_scene("serial")
+    a.run(steps=1500)
+    b.run(steps=1500)
+    order = b.sort_balls()
+    assert sorted(order.tolist()) == list(range(b.n))
+    assert not np.array_equal(order, np.arange(b.n))
+    ident = b.engine.p.to_numpy(b.n)["ident"]
+    x = b.engine.p.to_numpy(b.n)["x"]
+    cells = np.floor((x - np.asarray(b.engine.domain_lo)) / b.engine.cell_size).astype(int)
+    cid = (cells[:, 0] * b.engine.dims[1] + cells[:, 1]) * b.engine.dims[2] + cells[:, 2]
+    assert np.all(np.diff(cid) >= 0)
+    assert len(set(ident.tolist())) == b.n
+    np.testing.assert_array_equal(by_ident(a, "x"), by_ident(b, "x"))
+    a.run(steps=1500)
+    b.run(steps=1500)
+    for name in ("x", "w"):
+        scale = np.max(np.abs(by_ident(a, name)))
+        assert np.max(np.abs(by_ident(a, name) - by_ident(b, name))) < 1e-9 * scale
+    assert abs(a.energy()["strain_pairs"] - b.energy()["strain_pairs"]) \
+        <= 1e-6 * a.energy()["strain_pairs"]
+
+
+def test_permute_rejects_a_non_permutation():
+    sim = box_scene("serial", n=30)
+    with pytest.raises(ValueError, match="permutation"):
+        sim.engine.permute(np.zeros(sim.n, int))

@@ -138,6 +138,7 @@ class Engine:
         self.parity = ti.field(ti.i32, ())
         # threaded workers (advance_threads): one per CPU thread of the runtime
         self.n_workers = default_workers() if workers is None else int(workers)
+        self.on_cpu = ti.lang.impl.current_cfg().arch == ti.cpu
         nw, ncross = self.n_workers, self.pair_capacity if self.n_workers > 1 else 1
         self.bar_count = ti.field(ti.i32, ())     # arrivals at the current barrier
         self.bar_gen = ti.field(ti.i32, ())       # barriers completed

@@ -20,9 +20,13 @@ from . import runtime
 from . import engine as engine_pool
 from .engine import OK, PAIR_OVERFLOW, STALLED, STATUS_TEXT
 
-#: Below this many balls one serial launch of many steps beats parallel (atomic,
-#: multi-task) launches on the 2-core reference machine: bench/throughput.py measured
-#: serial 6.2 vs parallel-2-threads 3.3 M particle-steps/s at N = 20,000.
+#: From this many balls the threaded workers (2 threads) beat the serial kernel on the
+#: 2-core reference machine (settled beds of the throughput benchmark, sorted, 2,000
+#: steps per launch: 1.0x at 100 balls, 1.3x at 300, 1.95x at 1,000; docs/engine.md).
+THREADS_FROM = 500
+#: Without threaded workers (a GPU), below this many balls one serial launch of many
+#: steps beats parallel (atomic, multi-task) launches (measured on the CPU: serial 6.2 vs
+#: parallel tasks 3.3 M particle-steps/s at N = 20,000).
 SERIAL_BELOW = 100_000
 
 
@@ -238,8 +242,11 @@ class Simulation:
 
     # ------------------------------------------------------------ running
     def serial(self):
-        """True when this scene runs in the serial-fused mode."""
+        """True when this scene runs in the serial-fused mode (auto: by its size)."""
         if self.kernel_mode == "auto":
+            e = self.engine
+            if e.on_cpu:
+                return e.n_workers == 1 or self.n < THREADS_FROM
             return self.n < SERIAL_BELOW
         return self.kernel_mode == "serial"
 

@@ -145,6 +145,17 @@ def run_case(data, case_dir, progress=None):
         raise RuntimeError(f"{case_dir}: {exc}") from exc
 
 
+def share_cores(data, jobs):
+    """The case's config with numerics.threads = cores // jobs if it leaves it unset:
+    jobs processes side by side, each with threads for all cores, would put more
+    spinning workers than cores on the machine (threaded kernels wait at spin
+    barriers, so a descheduled worker stalls its partners)."""
+    numerics = data.get("numerics") or {}
+    if numerics.get("threads") is not None:
+        return data
+    return dict(data, numerics=dict(numerics, threads=max(1, (os.cpu_count() or 1) // jobs)))
+
+
 def failed(summary):
     """Boolean mask of the summary rows whose run stopped with an error."""
     return summary["stop_reason"].astype(str).str.startswith("error")
@@ -207,7 +218,8 @@ def run(sweep, out, jobs=1, scheduler=None, resume=False, progress=True):
         import multiprocessing
         with cf.ProcessPoolExecutor(max_workers=jobs,
                                     mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = {pool.submit(run_case, c["data"], _case_dir(out, c)): c for c in todo}
+            futures = {pool.submit(run_case, share_cores(c["data"], jobs), _case_dir(out, c)): c
+                       for c in todo}
             for fut in cf.as_completed(futures):
                 done(futures[fut], fut.result())
     else:

@@ -192,3 +192,15 @@ def test_sweep_cases_are_the_product_or_zip_of_the_axes(tmp_path):
         "geometry.css_mm": [12, 15], "motion.speed_rpm": [250, 350]}}))
     s = sweep.Sweep(str(path))
     assert [c["values"]["motion.speed_rpm"] for c in s.cases] == [250, 350]
+
+
+def test_local_jobs_share_the_cores():
+    """Cases run side by side get cores // jobs threads each, unless they set threads:
+    more spinning workers than cores would stall the threaded kernel's barriers."""
+    data = {"feed": {"n": 10}, "numerics": {"dt_safety": 0.5}}
+    shared = sweep.share_cores(data, jobs=2)
+    assert shared["numerics"] == {"dt_safety": 0.5, "threads": max(1, (os.cpu_count() or 1) // 2)}
+    assert data["numerics"] == {"dt_safety": 0.5}          # the case's own mapping is untouched
+    assert sweep.share_cores({}, jobs=10**6)["numerics"]["threads"] == 1
+    own = {"numerics": {"threads": 3}}
+    assert sweep.share_cores(own, jobs=2) is own

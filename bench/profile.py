@@ -6,7 +6,7 @@ a run, in CPU time of this process (time.process_time: less sensitive than wall
 time to other jobs on a shared machine). Each part's time is exclusive (a
 kernel launched from the breakage pass counts as a kernel):
 
-  stepping kernels   Engine.advance_serial / advance_parallel (prime and complete
+  stepping kernels   Engine.advance_serial / advance_threads / advance_parallel (prime and complete
                      a step through them)
   energies           Engine.energies (the time series' kinetic energy)
   breakage pass      Breaker.__call__ on the host (axes, fragments, event log)
@@ -49,7 +49,7 @@ HOST_PARTS = {
     "setup": [(crusher, "build")],
     "writing tables": [(io, "write_csv"), (io, "write_yaml")],
 }
-KERNEL_PARTS = {"stepping kernels": ["advance_serial", "advance_parallel"],
+KERNEL_PARTS = {"stepping kernels": ["advance_serial", "advance_threads", "advance_parallel"],
                 "energies": ["energies"]}
 PARTS = [*KERNEL_PARTS, *HOST_PARTS]
 

@@ -16,12 +16,23 @@ Step (velocity Verlet, Allen & Tildesley 1987, as in most DEM codes):
    local (Cundall) damping F_k -= alpha |F_k| sign(v_k) where enabled;
 4. kick: v += dt/2 F/m, w += dt/2 T/I.
 
-The step is one ``ti.func`` made of top-level loops. Called at the top level of
-a kernel (the three kernels behind ``advance_parallel``) each loop is a parallel task; called inside a
-serialised loop over steps (``advance_serial``) it runs many steps in one
-launch on one thread, which wins for small scenes where launch overhead
-(tens of microseconds) exceeds a whole step. Serial runs are bitwise
-reproducible; parallel runs agree to round-off (atomic sums in any order).
+Three ways to run steps (``advance``), the same per-ball physics functions in each:
+
+* ``advance_serial``: many steps in one launch on one thread (no atomics,
+  bitwise reproducible); best for small scenes, where starting a parallel task
+  (tens of microseconds here) costs more than a whole step.
+* ``advance_threads`` (CPU, 2+ threads): one launch, one worker per CPU thread,
+  each owning a contiguous range of slots and running the steps for its own
+  balls between spin barriers; it writes only its own balls (no atomic sums):
+  a contact whose partner belongs to a later worker leaves the partner's share
+  in a cross slot that the partner's owner adds after the pair pass.
+  Deterministic for a given thread count; agrees with serial to round-off.
+* ``advance_parallel``: each phase of the step a parallel task over all balls
+  with atomic sums (the GPU path; on the CPU slower than serial).
+
+Slot order matters for speed: ``Simulation.sort_balls`` renumbers the slots in
+grid-cell order (:meth:`Engine.permute`), so that neighbours lie close in memory
+and each worker's range is a compact region with few cross contacts.
 
 Neighbour list: half list (j > i) in CSR form, two buffers selected by a
 parity flag. A rebuild counts rows into the spare buffer, checks the pair

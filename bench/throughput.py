@@ -7,7 +7,12 @@ position files that ../shared/bench/peers/run_peers.sh writes, so every code
 steps the same balls, and (with --peers) runs that script in the same
 invocation so the ratios come from one run on one machine.
 
-    python bench/throughput.py --data /work/peer_bench/data --peers --out bench/out
+    python bench/throughput.py --data /work/peer_bench/data --peers --rounds 3 --out bench/out
+
+With --rounds R, ours and the peers alternate R times and throughput.csv keeps
+each case's best round (throughput_rounds.csv has them all; the ratios in
+throughput_ratios.csv set our best mode at up to T threads against LIGGGHTS on T
+ranks, 1 vs 1 and 2 vs 2).
 
 Each of our cases runs in its own process (threads are a process setting in
 Taichi). Ball order: 'file' steps the balls in the order of the position file
@@ -100,6 +105,45 @@ def machine():
     return f"{cpu}, {os.cpu_count()} cores"
 
 
+def run_peers(args, work):
+    """One pass of run_peers.sh (LIGGGHTS only, REPS=1) over --ns; its rows."""
+    env = dict(os.environ, REPS="1", NS=" ".join(args.ns.split(",")), DO_YADE="0")
+    os.makedirs(work, exist_ok=True)
+    link = os.path.join(work, "data")          # reuse the beds already in --data
+    if os.path.abspath(link) != os.path.abspath(args.data):
+        if os.path.islink(link):
+            os.unlink(link)
+        if not os.path.exists(link):
+            os.symlink(os.path.abspath(args.data), link)
+    subprocess.run(["bash", PEERS, work], env=env, check=True)
+    rows = []
+    for line in open(os.path.join(work, "peers.tsv")):
+        code, state, n, ranks, rep, us, mps, cpp = line.split("\t")
+        if state in args.states.split(","):
+            rows.append(dict(code=code, state=state, N=int(n), mode="mpi", threads=int(ranks),
+                             order="own", us_per_step=float(us), Mparticle_steps_per_s=float(mps),
+                             contacts_per_particle=float(cpp)))
+    return rows
+
+
+def ratios(best):
+    """Per state and N: our best mode against LIGGGHTS, 1 thread vs 1 rank, 2 vs 2."""
+    out = []
+    ours = best[best.code == "taichi_crusher"]
+    peer = best[best.code == "LIGGGHTS"]
+    for (state, n), group in ours.groupby(["state", "N"]):
+        for t in sorted(group.threads.unique()):
+            mine = group[group.threads <= t].sort_values("Mparticle_steps_per_s").iloc[-1]
+            theirs = peer[(peer.state == state) & (peer.N == n) & (peer.threads == t)]
+            if len(theirs):
+                lig = float(theirs.Mparticle_steps_per_s.iloc[0])
+                out.append(dict(state=state, N=n, threads=t, ours_mode=mine["mode"],
+                                ours_threads=int(mine.threads), ours_order=mine["order"],
+                                ours_Mps=mine.Mparticle_steps_per_s, LIGGGHTS_Mps=lig,
+                                ratio=mine.Mparticle_steps_per_s / lig))
+    return out
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--data", default="/work/peer_bench/data", help="folder of pos_*.txt files")
@@ -109,6 +153,9 @@ def main():
     p.add_argument("--threads", default="1,2")
     p.add_argument("--orders", default="sorted", help="ball orders: sorted, file or both")
     p.add_argument("--peers", action="store_true", help="also run run_peers.sh in this run")
+    p.add_argument("--rounds", type=int, default=1,
+                   help="interleaved rounds (ours, then the peers); the table keeps each "
+                        "case's best round (shared machines are noisy)")
     p.add_argument("--out", default=os.path.join(HERE, "out"))
     p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--n", type=int)
@@ -120,42 +167,40 @@ def main():
         args.threads = int(args.threads)
         return worker(args)
     import pandas as pd
+    from taichi_crusher.io import write_csv
     rows = []
-    for n in map(int, args.ns.split(",")):
-        for state in args.states.split(","):
-            for order in args.orders.split(","):
-                for mode in args.modes.split(","):
-                    for threads in map(int, args.threads.split(",")):
-                        if mode == "serial" and threads != 1:
-                            continue
-                        rows.append(dict(code="taichi_crusher", state=state, N=n, mode=mode,
-                                         threads=threads, order=order,
-                                         **run_worker(args, n, state, mode, threads, order)))
-                        print(rows[-1], flush=True)
-    if args.peers:
-        work = os.path.join(args.out, "peers")
-        env = dict(os.environ, REPS="1", NS=" ".join(args.ns.split(",")), DO_YADE="0")
-        os.makedirs(work, exist_ok=True)
-        # reuse the settled beds already in --data
-        if os.path.abspath(os.path.join(work, "data")) != os.path.abspath(args.data):
-            if os.path.islink(os.path.join(work, "data")) or not os.path.exists(os.path.join(work, "data")):
-                if os.path.islink(os.path.join(work, "data")):
-                    os.unlink(os.path.join(work, "data"))
-                os.symlink(os.path.abspath(args.data), os.path.join(work, "data"))
-        subprocess.run(["bash", PEERS, work], env=env, check=True)
-        for line in open(os.path.join(work, "peers.tsv")):
-            code, state, n, ranks, rep, us, mps, cpp = line.split("\t")
-            rows.append(dict(code=code, state=state, N=int(n), mode="mpi", threads=int(ranks),
-                             order="own", us_per_step=float(us),
-                             Mparticle_steps_per_s=float(mps),
-                             contacts_per_particle=float(cpp)))
+    for rnd in range(1, args.rounds + 1):
+        for n in map(int, args.ns.split(",")):
+            for state in args.states.split(","):
+                for order in args.orders.split(","):
+                    for mode in args.modes.split(","):
+                        for threads in map(int, args.threads.split(",")):
+                            if mode == "serial" and threads != 1:
+                                continue
+                            rows.append(dict(code="taichi_crusher", state=state, N=n, mode=mode,
+                                             threads=threads, order=order, round=rnd,
+                                             **run_worker(args, n, state, mode, threads, order)))
+                            print(rows[-1], flush=True)
+        if args.peers:
+            rows += [dict(r, round=rnd) for r in run_peers(args, os.path.join(args.out, "peers"))]
     table = pd.DataFrame(rows)
     table["commit"] = commit()
     table["machine"] = machine()
     os.makedirs(args.out, exist_ok=True)
-    from taichi_crusher.io import write_csv
-    write_csv(table, os.path.join(args.out, "throughput.csv"))
-    print(table.to_string(index=False))
+    write_csv(table, os.path.join(args.out, "throughput_rounds.csv"))
+    keys = ["code", "state", "N", "mode", "threads", "order"]
+    best = table.loc[table.groupby(keys)["us_per_step"].idxmin()].drop(columns="round")
+    best.insert(len(keys), "rounds", args.rounds)
+    best = best.sort_values(["code", "N", "state", "order", "mode", "threads"],
+                            ascending=[False, True, True, True, False, True])
+    write_csv(best, os.path.join(args.out, "throughput.csv"))
+    print(best.to_string(index=False))
+    if args.peers:
+        summary = pd.DataFrame(ratios(best))
+        summary["commit"] = commit()
+        summary["machine"] = machine()
+        write_csv(summary, os.path.join(args.out, "throughput_ratios.csv"))
+        print(summary.to_string(index=False))
 
 
 if __name__ == "__main__":

@@ -69,9 +69,12 @@ STATUS_TEXT = {OK: "ok", PAIR_OVERFLOW: "neighbour pair capacity exceeded",
                STALLED: "parallel workers did not all run at once (a spin barrier gave up: "
                         "the CPU threads are busy or fewer than numerics.threads; use "
                         "numerics.kernel_mode: serial)"}
-#: Taichi (1.7, CPU) runs a range-for as one chunk per thread of at least this many
-#: iterations, so a loop of n_workers x THREAD_CHUNK gives each worker its own thread.
-THREAD_CHUNK = 512
+#: Taichi (1.7, CPU) runs a range-for as one contiguous chunk of iterations per thread,
+#: of at least 512 (its IR: max(ceil(n / threads), 512)); a loop of n_workers x
+#: THREAD_CHUNK iterations, THREAD_CHUNK >= that floor, thus gives each worker a chunk
+#: of its own, started on its own thread. (Were the floor ever larger, workers would
+#: share a chunk and the first barrier would give up with STALLED: an error, not a hang.)
+THREAD_CHUNK = 4096
 #: Spins (atomic reads, ~10 ns each) after which a barrier gives up (status STALLED).
 SPIN_LIMIT = 1 << 30
 

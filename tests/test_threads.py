@@ -14,10 +14,6 @@ from taichi_crusher.engine import Q_CRITERION, STALLED
 from taichi_crusher.simulation import Contact, Material, Simulation, SimulationError
 
 
-def threads():
-    return Simulation(domain=([0] * 3, [1] * 3)).engine.n_workers
-
-
 def box_scene(mode, n=300, seed=5, capacity=None, pair_capacity=None, exit_hole=False):
     """Polydisperse balls thrown about a box with friction (several list rebuilds)."""
     rng = np.random.default_rng(seed)
@@ -38,13 +34,6 @@ def box_scene(mode, n=300, seed=5, capacity=None, pair_capacity=None, exit_hole=
 def by_ident(sim, name):
     b = sim.balls()
     return b[name][np.argsort(b["ident"])]
-
-
-def test_the_runtime_has_a_worker_per_thread():
-    """One worker per CPU thread of the runtime (the CI machine has 2)."""
-    assert threads() >= 1
-    if threads() == 1:
-        pytest.skip("one CPU thread: the parallel mode runs the atomic task kernels")
 
 
 def test_threaded_workers_agree_with_serial_and_are_deterministic():

@@ -40,6 +40,7 @@ R, RHO, DT = 0.005, 2650.0, 2.8e-7
 KN_PAIR, KT_PAIR = 7e8, 2e8          # contact stiffness of two equal balls (springs in series)
 STEPS = {2000: 2000, 20000: 500, 200000: 100}
 WARMUP = 10
+SUBSET_STEPS = 10000
 
 
 def worker(args):
@@ -48,10 +49,12 @@ def worker(args):
     from taichi_crusher.simulation import Contact, Material, Simulation
     runtime.init(threads=args.threads)
     name = "pos_settled_%d.txt" if args.state == "settled" else "pos_%d.txt"
-    path = os.path.join(args.data, name % args.n)
+    path = os.path.join(args.data, name % (args.n if args.subset is None else 2000))
     with open(path) as fh:
         L = float(fh.readline().strip("# \n"))
     x = np.loadtxt(path)
+    if args.subset is not None:      # the lowest balls of the 2,000 bed (a smaller bed)
+        x = x[np.argsort(x[:, 2])[:args.subset]]
     # per-ball stiffness twice the pair value: two equal springs in series give the pair value
     kn_ball = 2 * KN_PAIR
     mat = Material(density=RHO, youngs_modulus=kn_ball / (4 * R), stiffness_ratio=KT_PAIR / KN_PAIR)
@@ -64,7 +67,7 @@ def worker(args):
     if args.order == "sorted":
         sim.sort_balls()
     sim.run(steps=WARMUP)
-    steps = STEPS.get(args.n, 100)
+    steps = STEPS.get(args.n, 100) if args.subset is None else SUBSET_STEPS
     t0 = time.perf_counter()
     sim.run(steps=steps)
     wall = time.perf_counter() - t0
@@ -73,10 +76,12 @@ def worker(args):
                           rebuilds=int(sim.engine.rebuilds[None]))))
 
 
-def run_worker(args, n, state, mode, threads, order):
+def run_worker(args, n, state, mode, threads, order, subset=None):
     """One of our cases in a fresh process; its figures as a dict."""
     cmd = [sys.executable, __file__, "--worker", "--data", args.data, "--n", str(n),
            "--state", state, "--mode", mode, "--threads", str(threads), "--order", order]
+    if subset is not None:
+        cmd += ["--subset", str(subset)]
     res = subprocess.run(cmd, capture_output=True, text=True)
     line = [l for l in res.stdout.splitlines() if l.startswith("{")]
     if res.returncode or not line:
@@ -126,6 +131,30 @@ def run_peers(args, work):
     return rows
 
 
+def crossover(args):
+    """Serial against threaded workers (2 threads) on small settled beds, alternating
+    --rounds times; the best round per case and the speed-up."""
+    import pandas as pd
+    from taichi_crusher.io import write_csv
+    rows = []
+    for rnd in range(1, args.rounds + 1):
+        for n in map(int, args.crossover.split(",")):
+            for mode, threads in (("serial", 1), ("parallel", 2)):
+                rows.append(dict(N=n, mode=mode, threads=threads, round=rnd,
+                                 **run_worker(args, 2000, "settled", mode, threads, "sorted", n)))
+                print(rows[-1], flush=True)
+    table = pd.DataFrame(rows)
+    best = table.loc[table.groupby(["N", "mode"])["us_per_step"].idxmin()].drop(columns="round")
+    wide = best.pivot(index="N", columns="mode", values="us_per_step")
+    best["speedup_threads_vs_serial"] = best["N"].map(wide["serial"] / wide["parallel"])
+    best["rounds"] = args.rounds
+    best["commit"] = commit()
+    best["machine"] = machine()
+    os.makedirs(args.out, exist_ok=True)
+    write_csv(best, os.path.join(args.out, "throughput_crossover.csv"))
+    print(best.to_string(index=False))
+
+
 def ratios(best):
     """Per state and N: our best mode against LIGGGHTS, 1 thread vs 1 rank, 2 vs 2."""
     out = []
@@ -157,6 +186,10 @@ def main():
                    help="interleaved rounds (ours, then the peers); the table keeps each "
                         "case's best round (shared machines are noisy)")
     p.add_argument("--out", default=os.path.join(HERE, "out"))
+    p.add_argument("--crossover", default=None,
+                   help="ball counts (e.g. 100,300,1000): serial against threaded workers on the "
+                        "lowest balls of the settled 2,000 bed, to throughput_crossover.csv")
+    p.add_argument("--subset", type=int, default=None, help=argparse.SUPPRESS)
     p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--n", type=int)
     p.add_argument("--state")
@@ -168,6 +201,8 @@ def main():
         return worker(args)
     import pandas as pd
     from taichi_crusher.io import write_csv
+    if args.crossover:
+        return crossover(args)
     rows = []
     for rnd in range(1, args.rounds + 1):
         for n in map(int, args.ns.split(",")):

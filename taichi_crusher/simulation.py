@@ -20,9 +20,11 @@ from . import runtime
 from . import engine as engine_pool
 from .engine import OK, PAIR_OVERFLOW, STALLED, STATUS_TEXT
 
-#: From this many balls the threaded workers (2 threads) beat the serial kernel on the
-#: 2-core reference machine (settled beds of the throughput benchmark, sorted, 2,000
-#: steps per launch: 1.0x at 100 balls, 1.3x at 300, 1.95x at 1,000; docs/engine.md).
+#: From this many balls auto runs the threaded workers. On the 2-core reference machine
+#: 2 threads against serial: 0.91x at 100 balls, 1.51x at 300, 1.78x at 1,000 (the
+#: lowest balls of the settled benchmark bed, bench/throughput.py --crossover,
+#: bench/results/throughput_crossover.csv), and no gain on the paper case's 200 balls,
+#: whose breakage events keep launches short (bench/results/profile_modes.csv).
 THREADS_FROM = 500
 #: Without threaded workers (a GPU), below this many balls one serial launch of many
 #: steps beats parallel (atomic, multi-task) launches (measured on the CPU: serial 6.2 vs

@@ -190,9 +190,10 @@ class Simulation:
         """Renumber the slots in grid-cell order, so that neighbours lie close in
         memory (and each thread's share of the balls is a compact region).
 
-        The physics does not change (bitwise, in the serial mode, up to the order
-        of force sums); slots returned earlier by add_balls no longer name the
-        same balls, idents do. Returns the order (new slot k = old slot order[k]).
+        The physics does not change, only the order of the force sums (round-off).
+        Slots returned earlier by add_balls no longer name the same balls (idents
+        do), so call it when no slot numbers are held. Returns the order (new
+        slot k = old slot order[k]).
         """
         order = self.engine.cell_order()
         self.engine.permute(order)

@@ -56,7 +56,7 @@ def test_threaded_workers_agree_with_serial_and_are_deterministic():
 
 
 def test_threaded_exits_and_pair_overflow_growth():
-    """Balls leave through a hole at the same steps; a pair capacity that
+    """Balls leave through the open floor at the same steps; a pair capacity that
     overflows mid-run grows and the run goes on to the same state as a roomy one."""
     a = box_scene("serial", exit_hole=True)
     b = box_scene("parallel", exit_hole=True, pair_capacity=8)

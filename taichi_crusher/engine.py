@@ -250,6 +250,38 @@ class Engine:
         return count
 
     @ti.func
+    def count_row(self, i, new, old):
+        """Rebuild step 1, per row: the pair count of row i into row_start[new, i + 1]."""
+        count = 0
+        if self.p.active[i]:
+            count = self.scan_row(i, False, new, old)
+        self.row_start[new, i + 1] = count
+
+    @ti.func
+    def sum_row_starts(self, new, n):
+        """Rebuild step 2 (serial): row counts -> row starts; PAIR_OVERFLOW if the
+        pairs exceed the capacity (the current list stays intact)."""
+        self.row_start[new, 0] = 0
+        for i in range(n):
+            self.row_start[new, i + 1] = self.row_start[new, i + 1] + self.row_start[new, i]
+        if self.row_start[new, n] > self.pair_capacity:
+            self.status[None] = PAIR_OVERFLOW
+
+    @ti.func
+    def fill_row(self, i, new, old):
+        """Rebuild step 3, per row: the pairs of row i with their history; x_build."""
+        if self.p.active[i]:
+            self.scan_row(i, True, new, old)
+        self.p.x_build[i] = self.p.x[i]
+
+    @ti.func
+    def flip_list(self, new):
+        """Rebuild step 4 (serial): the new buffer becomes the current list."""
+        self.parity[None] = new
+        self.need_rebuild[None] = 0
+        self.rebuilds[None] += 1
+
+    @ti.func
     def rebuild_phases(self):
         """Rebuild the Verlet list if flagged (grid already built)."""
         n = self.n_alloc[None]
@@ -257,27 +289,16 @@ class Engine:
         new = 1 - old
         for i in range(n):
             if self.status[None] == OK and self.need_rebuild[None]:
-                count = 0
-                if self.p.active[i]:
-                    count = self.scan_row(i, False, new, old)
-                self.row_start[new, i + 1] = count
+                self.count_row(i, new, old)
         # top-level statements: one serial task (a parallel loop of 1 costs tens of us)
         if self.status[None] == OK and self.need_rebuild[None]:
-            self.row_start[new, 0] = 0
-            for i in range(n):
-                self.row_start[new, i + 1] = self.row_start[new, i + 1] + self.row_start[new, i]
-            if self.row_start[new, n] > self.pair_capacity:
-                self.status[None] = PAIR_OVERFLOW
+            self.sum_row_starts(new, n)
         for i in range(n):
             if self.status[None] == OK and self.need_rebuild[None]:
-                if self.p.active[i]:
-                    self.scan_row(i, True, new, old)
-                self.p.x_build[i] = self.p.x[i]
+                self.fill_row(i, new, old)
         # top-level statements: one serial task (a parallel loop of 1 costs tens of us)
         if self.status[None] == OK and self.need_rebuild[None]:
-            self.parity[None] = new
-            self.need_rebuild[None] = 0
-            self.rebuilds[None] += 1
+            self.flip_list(new)
 
     # ------------------------------------------------------------------ motion
     @ti.func
@@ -696,29 +717,18 @@ class Engine:
                 g = self.barrier(g)                       # grid built
                 new = 1 - cur
                 for i in range(lo, hi):
-                    count = 0
-                    if self.p.active[i]:
-                        count = self.scan_row(i, False, new, cur)
-                    self.row_start[new, i + 1] = count
+                    self.count_row(i, new, cur)
                 g = self.barrier(g)                       # rows counted
                 if tid == 0:
-                    self.row_start[new, 0] = 0
-                    for i in range(n):
-                        self.row_start[new, i + 1] = self.row_start[new, i + 1] + self.row_start[new, i]
-                    if self.row_start[new, n] > self.pair_capacity:
-                        self.status[None] = PAIR_OVERFLOW
+                    self.sum_row_starts(new, n)
                 g = self.barrier(g)                       # row starts summed
                 if ti.atomic_or(self.status[None], 0) != OK:
                     break                                 # list intact: the host grows
                 for i in range(lo, hi):
-                    if self.p.active[i]:
-                        self.scan_row(i, True, new, cur)
-                    self.p.x_build[i] = self.p.x[i]
+                    self.fill_row(i, new, cur)
                 cur = new
                 if tid == 0:
-                    self.parity[None] = new
-                    self.need_rebuild[None] = 0
-                    self.rebuilds[None] += 1
+                    self.flip_list(new)
             self.walls.cache_poses(time)                  # every worker: the same values
             for k in range(self.n_walls):
                 self.wall_acc[tid, k] = ti.Vector.zero(float, 7)

@@ -131,6 +131,11 @@ def run_peers(args, work):
     return rows
 
 
+def best_round(table, keys):
+    """Each case's (rows equal in ``keys``) fastest round."""
+    return table.loc[table.groupby(keys)["us_per_step"].idxmin()].drop(columns="round")
+
+
 def crossover(args):
     """Serial against threaded workers (2 threads) on small settled beds, alternating
     --rounds times; the best round per case and the speed-up."""
@@ -144,7 +149,7 @@ def crossover(args):
                                  **run_worker(args, 2000, "settled", mode, threads, "sorted", n)))
                 print(rows[-1], flush=True)
     table = pd.DataFrame(rows)
-    best = table.loc[table.groupby(["N", "mode"])["us_per_step"].idxmin()].drop(columns="round")
+    best = best_round(table, ["N", "mode"])
     wide = best.pivot(index="N", columns="mode", values="us_per_step")
     best["speedup_threads_vs_serial"] = best["N"].map(wide["serial"] / wide["parallel"])
     best["rounds"] = args.rounds
@@ -224,7 +229,7 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     write_csv(table, os.path.join(args.out, "throughput_rounds.csv"))
     keys = ["code", "state", "N", "mode", "threads", "order"]
-    best = table.loc[table.groupby(keys)["us_per_step"].idxmin()].drop(columns="round")
+    best = best_round(table, keys)
     best.insert(len(keys), "rounds", args.rounds)
     best = best.sort_values(["code", "N", "state", "order", "mode", "threads"],
                             ascending=[False, True, True, True, False, True])

@@ -744,7 +744,7 @@ class Engine:
             self.cross_end[tid] = c
             g = self.barrier(g)                           # every share computed
             for t in range(tid):
-                lo_t, hi_t = self.share(t)
+                lo_t, _ = self.share(t)
                 for cc in range(self.row_start[cur, lo_t], self.cross_end[t]):
                     j = self.cross_j[cc]
                     if j >= lo and j < hi:
@@ -934,7 +934,7 @@ class Engine:
         """
         n = int(self.n_alloc[None])
         order = np.asarray(order, np.int64)
-        if sorted(order.tolist()) != list(range(n)):
+        if not np.array_equal(np.sort(order), np.arange(n)):
             raise ValueError("permute: order must be a permutation of the allocated slots")
         if int(self.broken_count[None]):
             raise RuntimeError("permute: broken balls are pending (handle them first)")

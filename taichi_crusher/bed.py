@@ -43,7 +43,7 @@ def crush_bed(n=300, d_range=(0.010, 0.016), box=0.1, youngs_modulus=1e8, platen
                      max_radius=d_range[1] / 2, material=Material(youngs_modulus=youngs_modulus),
                      contact=Contact(), capacity=max(8 * n, 4096), breakage=Q_CRITERION,
                      local_damping=relaxation == "freeze",
-                     grow=relaxation == "grow", kernel_mode=kernel_mode)
+                     grow=relaxation in breakage.SCALED_CONTACTS, kernel_mode=kernel_mode)
     breaker = breakage.Breaker(kind=split, sigma0_ref=sigma0_ref, d0=d0, b=b, m=m, d_min=d_min,
                                relaxation=relaxation, grow_speed=grow_speed,
                                rng=np.random.default_rng(seed + 1))
@@ -118,7 +118,8 @@ def relaxation_energy(relaxation, youngs_modulus=70e9, n=60, d_range=(0.012, 0.0
                      max_radius=d_range[1] / 2, material=Material(youngs_modulus=youngs_modulus),
                      contact=Contact(damping_ratio=0.5, friction=0.0), capacity=4 * n,
                      breakage=Q_CRITERION, kernel_mode="serial",
-                     local_damping=relaxation == "freeze", grow=relaxation == "grow")
+                     local_damping=relaxation == "freeze",
+                     grow=relaxation in breakage.SCALED_CONTACTS)
     breaker = breakage.Breaker(kind=split, relaxation=relaxation, grow_speed=grow_speed,
                                sigma0_ref=1e15, rng=np.random.default_rng(seed + 1))
     sim.add_balls(x, d / 2)                      # strength 0: nothing breaks by itself

@@ -23,10 +23,13 @@ import math
 
 import numpy as np
 
-RELAXATIONS = ("freeze", "grow", "none")
+RELAXATIONS = ("inscribed", "grow", "freeze", "none")
 GROW_START = 0.25   # contact radius / radius at birth: siblings disjoint needs <= 0.29 (triple)
 TRIPLE_FRACTIONS = (0.6, 0.3, 0.1)
 EQUAL_FRACTIONS = (0.5, 0.5)
+#: relaxations whose fragments have a contact radius other than their radius
+#: (the engine compiles scaled contact radii in for them: Simulation(grow=True))
+SCALED_CONTACTS = ("inscribed", "grow")
 PLATEN_Q_FACTOR = 2.0 * math.sqrt(2.0) / math.pi      # q = 0.9003 F / d^2
 Q_OVER_SIGMA = 0.9                                   # paper: q = 0.9 sigma
 
@@ -53,8 +56,9 @@ def octahedral_shear(sigma):
     return np.sqrt(np.sum(dev * dev, axis=(-2, -1)) / 3.0)
 
 
-def principal(sigma, rng, rel_tol=1e-9):
-    """(s1, s2, s3, n3): principal stresses s1 >= s2 >= s3 and the minor axis n3.
+def principal(sigma, rng, rel_tol=1e-9, major=False):
+    """(s1, s2, s3, n3): principal stresses s1 >= s2 >= s3 and the minor axis n3
+    (with ``major``, also the major axis n1, perpendicular to n3, as a fifth item).
 
     When s2 == s3 (to rel_tol of the largest magnitude, e.g. platen loading) the
     minor axis is drawn uniformly in that plane from ``rng``.
@@ -67,6 +71,8 @@ def principal(sigma, rng, rel_tol=1e-9):
     if abs(s2 - s3) <= rel_tol * scale:
         phi = rng.uniform(0.0, 2.0 * math.pi)
         n3 = math.cos(phi) * vecs[:, 0] + math.sin(phi) * vecs[:, 1]
+    if major:
+        return s1, s2, s3, n3 / np.linalg.norm(n3), vecs[:, 2]
     return s1, s2, s3, n3 / np.linalg.norm(n3)
 
 
@@ -88,24 +94,68 @@ def split(kind, centre, radius, mass, axis):
     return np.asarray(centre, float) + offsets, radii, masses
 
 
+def inscribed_layout(kind):
+    """(factor s, axial offsets, radial offsets) of the split's spheres scaled by one
+    common factor s until they fit inside the parent without touching each other,
+    for a parent of radius 1 (relaxation 'inscribed', physics.md §4).
+
+    The two largest pieces lie on the split axis n3 against the parent's surface on
+    either side and touch each other, which is the largest common factor two
+    spheres of radii s a1, s a2 inside a unit sphere allow: s = 1 / (a1 + a2)
+    (a_i = cube root of the mass fraction; triple 0.6610, equal 0.6300). The
+    triple split's 10 % piece sits against the surface in the plane where the two
+    touch, on an axis perpendicular to n3 (the major principal axis), where it
+    clears both (checked below).
+    """
+    fractions = {"triple": TRIPLE_FRACTIONS, "equal": EQUAL_FRACTIONS}[kind]
+    a = np.cbrt(np.asarray(fractions))
+    s = 1.0 / (a[0] + a[1])
+    axial = np.array([1.0 - s * a[0], -(1.0 - s * a[1])])
+    radial = np.zeros(2)
+    if kind == "triple":
+        z3 = 1.0 - 2.0 * s * a[0]                  # the plane where 1 and 2 touch
+        axial = np.append(axial, z3)
+        radial = np.append(radial, math.sqrt((1.0 - s * a[2]) ** 2 - z3 ** 2))
+    return s, axial, radial
+
+
+def _check_layouts():
+    for kind in ("triple", "equal"):
+        s, ax, rad = inscribed_layout(kind)
+        fr = {"triple": TRIPLE_FRACTIONS, "equal": EQUAL_FRACTIONS}[kind]
+        r = s * np.cbrt(np.asarray(fr))
+        c = np.column_stack([rad, np.zeros_like(ax), ax])
+        assert np.all(np.linalg.norm(c, axis=1) + r <= 1.0 + 1e-12), kind
+        for i in range(len(r)):
+            for j in range(i + 1, len(r)):
+                assert np.linalg.norm(c[i] - c[j]) >= r[i] + r[j] - 1e-12, (kind, i, j)
+
+
+_check_layouts()
+
+
 class Breaker:
     """Replaces balls that reached their strength by fragments; logs every event.
 
     kind: 'triple' or 'equal'; strengths: sigma0_ref (Pa), d0 (m), b, m, d_min (m);
-    relaxation: 'freeze' (the paper's freeze state, relax.freeze), 'grow'
-    (fragments grow into place: each starts with a contact radius of GROW_START
-    x its radius, small enough that siblings do not touch, and grows at
-    ``grow_speed`` m/s to its radius; its mass is its full share from birth;
-    needs a Simulation built with grow=True) or 'none'. A fragment may break
-    while it grows: its own fragments are placed and sized inside its current
-    contact sphere (offsets and start radii scaled by its growth factor), so a
-    split never creates an overlap its parent did not have. Growing pushes
-    neighbours at up to grow_speed: keep it below the flow's own speeds.
+    relaxation: 'inscribed' (no knob: the split's spheres scaled down by one common
+    factor until they fit inside the parent without touching, inscribed_layout;
+    each keeps its exact mass share, so its radius, the one sizes, strengths and
+    stresses are reported for, is the mass-equivalent one and its contact sphere
+    (1 - shrink) x that, for good), 'freeze' (the paper's freeze state,
+    relax.freeze), 'grow' (fragments grow into place: each starts with a contact
+    radius of GROW_START x its radius, small enough that siblings do not touch,
+    and grows at ``grow_speed`` m/s to its radius; its mass is its full share
+    from birth) or 'none'. 'inscribed' and 'grow' need a Simulation built with
+    grow=True (scaled contact radii). A fragment's own fragments are placed and
+    sized inside its current contact sphere, so a split never creates an overlap
+    its parent did not have. Growing pushes neighbours at up to grow_speed: keep
+    it below the flow's own speeds.
     rng: numpy Generator (strengths, axes).
     """
 
     def __init__(self, kind="triple", sigma0_ref=18.2e6, d0=0.028, b=-1.1, m=2.65, d_min=0.004,
-                 relaxation="freeze", rng=None, freeze_tolerance=0.01, freeze_max_cycles=5000,
+                 relaxation="grow", rng=None, freeze_tolerance=0.01, freeze_max_cycles=5000,
                  grow_speed=0.5, freeze_energy_tolerance=1e-4):
         if kind not in ("triple", "equal"):
             raise ValueError(f"breakage.split must be triple or equal, got {kind!r}")
@@ -133,25 +183,31 @@ class Breaker:
         """on_breakage handler for Simulation.run."""
         e = sim.engine
         data = e.p.to_numpy(sim.n)
-        stress = e.stress_sum.to_numpy()[slots]
-        new = {k: [] for k in ("x", "radius", "mass", "v", "w", "generation", "grow0")}
+        new = {k: [] for k in ("x", "radius", "mass", "v", "w", "generation", "grow0", "shrink")}
         t = sim.time
         parents = []
-        for slot, S in zip(slots, stress):
+        for slot in slots:
             r = float(data["radius"][slot])
-            sigma = -0.5 * (S + S.T) / (4.0 / 3.0 * math.pi * r ** 3)
-            s1, s2, s3, n3 = principal(sigma, self.rng)
+            sigma = e.stress_of(int(slot)).to_numpy()
+            s1, s2, s3, n3, n1 = principal(sigma, self.rng, major=True)
             centres, radii, masses = split(self.kind, data["x"][slot], r, data["mass"][slot], n3)
             k = len(radii)
-            if self.relaxation == "grow":
-                g = 1.0                                   # the parent's growth factor now
-                t0, t1 = data["birth_time"][slot], data["relax_until"][slot]
-                if t < t1:
-                    g = 1.0 - (1.0 - data["grow0"][slot]) * (t1 - t) / (t1 - t0)
+            # the parent's contact sphere now, relative to its radius (1 but for
+            # growing or inscribed fragments): the fragments go inside it
+            g = e.contact_radius_of(int(slot)) / r if e.grow else 1.0
+            if self.relaxation == "inscribed":
+                s, axial, radial = inscribed_layout(self.kind)
+                centres = data["x"][slot] + g * r * (axial[:, None] * n3[None, :]
+                                                     + radial[:, None] * n1[None, :])
+                new["shrink"].append(np.full(k, 1.0 - s * g))
+                new["grow0"].append(np.ones(k))
+            elif self.relaxation == "grow":
                 centres = data["x"][slot] + g * (centres - data["x"][slot])
                 new["grow0"].append(np.full(k, GROW_START * g))
+                new["shrink"].append(np.zeros(k))
             else:
                 new["grow0"].append(np.ones(k))
+                new["shrink"].append(np.zeros(k))
             new["x"].append(centres)
             new["radius"].append(radii)
             new["mass"].append(masses)
@@ -166,7 +222,7 @@ class Breaker:
                                 generation=int(data["generation"][slot])))
         arrays = {k: np.concatenate(v) for k, v in new.items()}
         n_new = len(arrays["mass"])
-        extra = dict(grow0=arrays["grow0"], birth_time=np.full(n_new, t),
+        extra = dict(grow0=arrays["grow0"], shrink=arrays["shrink"], birth_time=np.full(n_new, t),
                      relax_until=np.full(n_new, t))
         if self.relaxation == "grow":
             extra["relax_until"] += (1.0 - arrays["grow0"]) * arrays["radius"] / self.grow_speed

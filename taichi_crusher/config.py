@@ -180,8 +180,10 @@ class ContactConfig:
 @dataclass(frozen=True)
 class NumericsConfig:
     dt: typing.Optional[float] = spec(None, "s", lo=0, lo_open=True,
-                                      doc="time step; null: dt_safety * sqrt(m/k) of the smallest ball")
-    dt_safety: float = spec(0.2, "", lo=0, hi=1, lo_open=True, doc="fraction of the critical step")
+                                      doc="fixed time step; null: dt_safety x the stability limit")
+    dt_safety: float = spec(0.2, "", lo=0, hi=1, lo_open=True,
+                            doc="fraction of velocity Verlet's stability limit 2 / omega_max, "
+                                "omega_max from every ball's contacts, rotation included")
     skin_ratio: float = spec(0.2, "", lo=0, lo_open=True,
                              doc="Verlet skin as a fraction of the largest radius")
     kernel_mode: str = spec("auto", choices=("auto", "serial", "parallel"),
@@ -296,13 +298,19 @@ class CrusherStopConfig:
 
 
 SQRT2_SIEVES_MM = (1.0, 1.4, 2.0, 2.8, 4.0, 5.6, 8.0, 11.2, 16.0, 22.4, 31.5)
+#: ISO 565's R40/3 series (ratio 2^(1/4)) from 1 to 31.5 mm: twice as fine as the
+#: sqrt(2) series, and below 1.86 mm, the smallest piece a triple split of a ball at
+#: the 4 mm comminution limit makes
+FINE_SIEVES_MM = (1.0, 1.18, 1.4, 1.7, 2.0, 2.36, 2.8, 3.35, 4.0, 4.75, 5.6, 6.7, 8.0, 9.5, 11.2,
+                  13.2, 16.0, 19.0, 22.4, 26.5, 31.5)
 
 
 @dataclass(frozen=True)
 class CrusherOutputConfig:
     every_s: float = spec(0.01, "s", lo=0, lo_open=True, doc="time between time-series rows")
-    sieves_mm: typing.Tuple[float, ...] = spec(SQRT2_SIEVES_MM, "mm", lo=0, lo_open=True,
-                                               doc="sieve series for the PSD (increasing)")
+    sieves_mm: typing.Tuple[float, ...] = spec(FINE_SIEVES_MM, "mm", lo=0, lo_open=True,
+                                               doc="sieve series for the PSD table (increasing); "
+                                                   "P10/P50/P80 come from the balls themselves")
 
     def validate(self, where):
         if list(self.sieves_mm) != sorted(set(self.sieves_mm)) or not self.sieves_mm:
@@ -327,9 +335,11 @@ class BreakageConfig:
     weibull_modulus: float = spec(2.65, "", lo=0, lo_open=True, hi=100,
                                   doc="Weibull modulus m (Table 4: 2.65; text: 2.95)")
     d_min_mm: float = spec(4.0, "mm", lo=0, doc="comminution limit: smaller balls never break")
-    relaxation: str = spec("grow", choices=("freeze", "grow", "none"),
-                           doc="how fragment overlaps are relaxed: fragments grow into place, "
-                               "the paper's freeze state, or not at all")
+    relaxation: str = spec("grow", choices=("inscribed", "grow", "freeze", "none"),
+                           doc="how fragment overlaps are relaxed: fragments inscribed in "
+                               "their parent without overlap (mass kept, contact sphere "
+                               "smaller), fragments that grow into place, the paper's freeze "
+                               "state, or not at all")
     freeze_tolerance: float = spec(0.01, "", lo=0, lo_open=True,
                                    doc="freeze ends when fragment overlaps < this x radius")
     freeze_max_cycles: int = spec(5000, "", lo=1, doc="cycle cap of one freeze")
@@ -356,6 +366,14 @@ class CrusherConfig:
     settle: CrusherSettleConfig = field(default_factory=CrusherSettleConfig)
     stop: CrusherStopConfig = field(default_factory=CrusherStopConfig)
     output: CrusherOutputConfig = field(default_factory=CrusherOutputConfig)
+
+    def validate(self, where):
+        if self.numerics.precision == "f32":
+            raise ConfigError(f"{_join(where, 'numerics.precision')} = f32 is refused for the "
+                              "crusher: at the paper case's dt once fragments form (3.7e-8 s) a "
+                              "ball 0.2 m from the axis moving 0.1 m/s advances 3.7e-9 m a "
+                              "step, below f32's rounding there (1.5e-8 m), so slow balls "
+                              "would not move; use f64")
 
 
 SCENES = {"settle": SettleConfig, "crusher": CrusherConfig}

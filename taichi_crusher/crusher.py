@@ -19,11 +19,14 @@ Procedure (paper, "Simulation procedure"; physics.md §6):
 Outputs (CSV, written atomically): ``product.csv`` (every product ball),
 ``psd.csv`` (cumulative % passing of product and feed on the sieve series),
 ``events.csv`` (every breakage: time, parent, size, q, strength, position,
-fragments, freeze cycles), ``timeseries.csv`` (mass exited, balls in the chamber, kinetic energy, mantle
-torque about the pivot and power, against time), ``retained.csv`` (balls
-still in the machine), ``summary.csv`` (one row: stop reason, mass balance,
-P10/P50/P80, throughput, power, steps, dt, wall time) and
-``config_resolved.yaml``.
+fragments, freeze cycles), ``timeseries.csv`` (mass exited, balls in the chamber,
+kinetic energy, the mantle's vertical force at the row's time, and its mean torque
+about the pivot and mean power over the interval since the previous row: the
+mantle's work and angular impulse are integrated every step, psd.py),
+``retained.csv`` (balls still in the machine), ``summary.csv`` (one row: stop
+reason, mass balance, P10/P50/P80 and F80 from the exact ball sizes, throughput,
+mean mantle power and the energy per tonne of product over the crushing period,
+steps, dt, wall time) and ``config_resolved.yaml``.
 """
 import math
 import time as wallclock
@@ -32,7 +35,7 @@ import numpy as np
 import pandas as pd
 
 from . import config as cfg
-from . import breakage, feed, geometry, io, runtime, walls
+from . import breakage, feed, geometry, io, psd as stats, runtime, walls
 from .engine import FORCE_CRITERION, NO_BREAKAGE, Q_CRITERION
 from .simulation import Contact, Material, Simulation, SimulationError
 
@@ -111,7 +114,7 @@ def build(conf: cfg.CrusherConfig):
         breakage=NO_BREAKAGE if not bc.enabled else
         (Q_CRITERION if bc.criterion == "q" else FORCE_CRITERION),
         local_damping=bc.enabled and bc.relaxation == "freeze",
-        grow=bc.enabled and bc.relaxation == "grow")
+        grow=bc.enabled and bc.relaxation in breakage.SCALED_CONTACTS)
     breaker = None
     strength = None
     if bc.enabled:
@@ -127,27 +130,6 @@ def build(conf: cfg.CrusherConfig):
     sim.engine.max_speed2[None] = n.max_speed_m_s ** 2
     sim.engine.exit_r2[None] = 3 * reach ** 2      # the whole domain width
     return sim, geo, d, breaker
-
-
-def passing(diameters, masses, sieves):
-    """Cumulative mass % passing each sieve (a ball passes if d < sieve size)."""
-    total = np.sum(masses)
-    if total == 0:
-        return np.full(len(sieves), np.nan)
-    return np.array([100.0 * np.sum(masses[diameters < s]) / total for s in sieves])
-
-
-def percentile_size(sieves, pct, target):
-    """Size at which the cumulative % passing reaches ``target`` (log-linear between sieves)."""
-    pct = np.asarray(pct, float)
-    if np.isnan(pct).any() or target > pct[-1] or target < pct[0]:
-        return np.nan
-    logs = np.log(np.asarray(sieves, float))
-    k = int(np.searchsorted(pct, target))
-    if k == 0 or pct[k] == pct[k - 1]:
-        return float(sieves[k])
-    u = (target - pct[k - 1]) / (pct[k] - pct[k - 1])
-    return float(np.exp(logs[k - 1] + u * (logs[k] - logs[k - 1])))
 
 
 def run(conf: cfg.CrusherConfig, out_dir, progress=print):
@@ -185,13 +167,20 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
         b = collect()
         act = b["active"] == 1
         e = sim.energy()
-        force, torque, power = sim.wall_load("mantle")
+        force, _, _ = sim.wall_load("mantle")
+        work, impulse = sim.wall_work("mantle")
+        last = rows[-1] if rows else None
+        span = sim.time - last["time_s"] if last else 0.0
         rows.append(dict(time_s=sim.time, steps=sim.steps,
                          mass_exited_kg=sum(p["mass_kg"] for p in product),
                          balls_exited=len(product), balls_in_chamber=int(np.sum(act)),
                          kinetic_j=e["kinetic"] + e["rotational"],
-                         mantle_force_z_n=force[2], mantle_torque_z_nm=torque[2],
-                         mantle_power_w=power))
+                         mantle_force_z_n=force[2],
+                         mantle_torque_z_nm=(impulse[2] - last["mantle_impulse_z_nms"]) / span
+                         if span > 0 else np.nan,
+                         mantle_power_w=(work - last["mantle_work_j"]) / span
+                         if span > 0 else np.nan,
+                         mantle_work_j=work, mantle_impulse_z_nms=impulse[2]))
         return int(np.sum(act))
 
     try:
@@ -240,28 +229,33 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
     prod = pd.DataFrame(product, columns=["id", "exit_time_s", "diameter_mm", "mass_kg",
                                           "generation"]).sort_values(["exit_time_s", "id"])
     sieves = np.asarray(conf.output.sieves_mm)
-    psd_product = passing(prod["diameter_mm"].to_numpy(), prod["mass_kg"].to_numpy(), sieves)
+    d_prod, m_prod = prod["diameter_mm"].to_numpy(), prod["mass_kg"].to_numpy()
+    psd_product = stats.passing(d_prod, m_prod, sieves)
     feed_mass_each = conf.material.density * math.pi / 6 * d ** 3
-    psd_feed = passing(d * 1e3, feed_mass_each, sieves)
+    psd_feed = stats.passing(d * 1e3, feed_mass_each, sieves)
     psd = pd.DataFrame(dict(sieve_mm=sieves, product_passing_pct=psd_product,
                             feed_passing_pct=psd_feed))
     product_mass = float(prod["mass_kg"].sum())
     retained_mass = float(retained["mass_kg"].sum())
     running = max(sim.time - settled_at, 1e-300)
-    p80 = percentile_size(sieves, psd_product, 80.0)
-    f80 = percentile_size(sieves, psd_feed, 80.0)
+    p80 = stats.quantile_size(d_prod, m_prod, 80.0)
+    f80 = stats.quantile_size(d * 1e3, feed_mass_each, 80.0)
     ts = pd.DataFrame(rows)
-    after = ts[ts["time_s"] > settled_at]
+    work = float(ts["mantle_work_j"].iloc[-1] - ts["mantle_work_j"].iloc[0]) if len(ts) > 1 \
+        else 0.0
     summary = dict(
         stop_reason=stop, feed_mass_kg=feed_mass, product_mass_kg=product_mass,
         retained_mass_kg=retained_mass,
         mass_balance_error=(feed_mass - product_mass - retained_mass) / feed_mass,
         feed_balls=conf.feed.n, product_balls=len(prod), retained_balls=len(retained),
-        P10_mm=percentile_size(sieves, psd_product, 10.0),
-        P50_mm=percentile_size(sieves, psd_product, 50.0), P80_mm=p80, F80_mm=f80,
+        P10_mm=stats.quantile_size(d_prod, m_prod, 10.0),
+        P50_mm=stats.quantile_size(d_prod, m_prod, 50.0), P80_mm=p80, F80_mm=f80,
         reduction_ratio=f80 / p80 if p80 and not math.isnan(p80) else np.nan,
+        smallest_product_mm=float(d_prod.min()) if len(d_prod) else np.nan,
+        finest_sieve_with_mass_mm=stats.finest_sieve_with_mass(sieves, psd_product),
         throughput_kg_s=product_mass / running, throughput_t_h=product_mass / running * 3.6,
-        mantle_power_w=float(after["mantle_power_w"].mean()) if len(after) else np.nan,
+        mantle_work_j=work, mantle_power_w=work / running if len(ts) > 1 else np.nan,
+        specific_energy_kwh_t=work / product_mass / 3600.0 if product_mass > 0 else np.nan,
         settled_at_s=settled_at, simulated_time_s=sim.time, mantle_time_s=running,
         breakage_events=len(breaker.events) if breaker else 0,
         freezes=breaker.freezes if breaker else 0,

@@ -55,7 +55,7 @@ OK, PAIR_OVERFLOW, OUT_OF_DOMAIN, NON_FINITE, ESCAPED, TOO_FAST, STALLED = 0, 1,
 STEP, PRIME, COMPLETE = 0, 1, 2   # cycle modes
 NO_BREAKAGE, Q_CRITERION, FORCE_CRITERION = 0, 1, 2   # breakage criteria (compiled in)
 #: 0-d fields a grown engine takes over (the list state is rebuilt, not copied)
-CARRIED_SCALARS = ("n_alloc", "time", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
+CARRIED_SCALARS = ("n_alloc", "time", "epoch_time", "epoch_step", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
                    "rebuilds", "exit_z", "exit_r2", "exited", "check_breakage", "max_speed2")
 MAX_CELLS_PER_BALL, MIN_CELL_CAP = 64, 1 << 18   # grid size cap (cells per ball slot, floor)
 STATUS_TEXT = {OK: "ok", PAIR_OVERFLOW: "neighbour pair capacity exceeded",
@@ -123,6 +123,12 @@ class Engine:
         self.n_alloc = ti.field(ti.i32, ())
         self.time = ti.field(float, ())
         self.dt = ti.field(float, ())
+        # the clock: time = epoch_time + (steps_done - epoch_step) dt, one product per
+        # step instead of a running sum (which drifts: in f32 at dt = 3.7e-8 s a sum
+        # ran 61 % fast by 0.6 s and stopped at 1 s); the host moves the epoch
+        # whenever it changes dt or the time (set_clock)
+        self.epoch_time = ti.field(float, ())
+        self.epoch_step = ti.field(ti.i64, ())
         self.gravity = ti.Vector.field(3, float, ())
         self.beta_n = ti.field(float, ())       # normal critical damping ratio
         self.beta_s = ti.field(float, ())       # shear critical damping ratio
@@ -302,6 +308,22 @@ class Engine:
 
     # ------------------------------------------------------------------ motion
     @ti.func
+    def clock(self, step):
+        """Simulated time after ``step`` steps (the epoch's time plus whole steps of dt)."""
+        return self.epoch_time[None] + ti.cast(step - self.epoch_step[None], float) * self.dt[None]
+
+    def set_clock(self, time=None, dt=None, steps=None):
+        """Set the time, the step and / or the step count from the host; starts a new epoch."""
+        if time is not None:
+            self.time[None] = time
+        if dt is not None:
+            self.dt[None] = dt
+        if steps is not None:
+            self.steps_done[None] = steps
+        self.epoch_time[None] = self.time[None]
+        self.epoch_step[None] = self.steps_done[None]
+
+    @ti.func
     def kick(self, i, h):
         # plain read-modify-write (no atomics): ball i belongs to one thread
         self.p.v[i] = self.p.v[i] + h * self.p.f[i] / self.p.mass[i]
@@ -348,7 +370,7 @@ class Engine:
                 ti.atomic_max(self.max_disp2[None], self.kick_drift_ball(i, dt, time))
         # top-level statements: one serial task (a parallel loop of 1 costs tens of us)
         if self.status[None] == OK:
-            self.time[None] += dt
+            self.time[None] = self.clock(self.steps_done[None] + 1)
             if self.max_disp2[None] > 0.25 * self.skin * self.skin:
                 self.need_rebuild[None] = 1
             self.max_disp2[None] = 0.0
@@ -413,12 +435,16 @@ class Engine:
 
     @ti.func
     def contact_radius(self, i, time):
-        """Radius ball i has in its contacts: its radius, except for a fragment
-        still growing into place (relaxation 'grow', physics.md §4), whose contact
-        radius grows linearly from grow0 x radius at its birth_time to the full
-        radius at relax_until. Its mass is the full fragment's from birth."""
+        """Radius ball i has in its contacts: its radius (the mass-equivalent one),
+        except, when the engine is compiled with scaled contacts (``grow``), for a
+        fragment of relaxation 'inscribed', whose contact sphere is (1 - shrink) x
+        its radius for good, and one still growing into place (relaxation 'grow',
+        physics.md §4), whose contact radius grows linearly from grow0 x that at its
+        birth_time to all of it at relax_until. Its mass is the full fragment's
+        from birth."""
         r = self.p.radius[i]
         if ti.static(self.grow):
+            r *= 1.0 - self.p.shrink[i]
             t = time
             t1 = self.p.relax_until[i]
             if t < t1:
@@ -527,13 +553,36 @@ class Engine:
                 ti.atomic_max(self.max_force[j], fc.norm())
 
     @ti.func
+    def stress(self, i):
+        """Average stress of ball i from its last force pass (compression positive),
+        sigma = -(1/V) sym(sum_c (x_c - x_p) (x) F_c), taken for the ball's own size:
+        volume from its radius and lever arms scaled from its contact radius to it,
+        so a ball whose contact sphere is smaller (a growing or inscribed fragment)
+        under a platen load F reads q = 0.9003 F / d^2 with its own d, whatever its
+        contact radius (the arms are radial: x_c - x_p = (r_c - delta/2) n)."""
+        r = self.p.radius[i]
+        arm = 1.0
+        if ti.static(self.grow):
+            arm = r / self.rc[i]
+        S = self.stress_sum[i]
+        return -(S + S.transpose()) * (0.5 * arm / (4.0 / 3.0 * ti.math.pi * r ** 3))
+
+    @ti.kernel
+    def stress_of(self, i: ti.i32) -> ti.types.matrix(3, 3, float):
+        """stress(i) for the host (the breakage pass reads it for the balls that broke)."""
+        return self.stress(i)
+
+    @ti.kernel
+    def contact_radius_of(self, i: ti.i32) -> float:
+        """Contact radius of ball i in its last force pass (the host's view of it)."""
+        return self.pass_radius(i)
+
+    @ti.func
     def reaches_strength(self, i):
         """Criterion of ball i: q >= 0.9 sigma_s, or max contact force >= sigma_s d^2."""
         hit = 0
         if ti.static(self.breakage == Q_CRITERION):
-            r = self.p.radius[i]
-            S = self.stress_sum[i]
-            sigma = -(S + S.transpose()) * (0.5 / (4.0 / 3.0 * ti.math.pi * r ** 3))
+            sigma = self.stress(i)
             dev = sigma - sigma.trace() / 3.0 * ti.Matrix.identity(float, 3)
             q = ti.sqrt((dev * dev).sum() / 3.0)
             hit = q >= Q_OVER_SIGMA * self.p.strength[i]
@@ -567,6 +616,20 @@ class Engine:
         # top-level statements: one serial task (a parallel loop of 1 costs tens of us)
         if self.status[None] == OK and kick:
             self.steps_done[None] += 1
+            self.integrate_wall_loads()
+
+    @ti.func
+    def integrate_wall_loads(self):
+        """Work and angular impulse of every wall over the step just taken (serial).
+
+        The force pass of a step evaluates the contacts at the new positions with
+        the wall's velocity at the step's end; power x dt is the work over that
+        step (a rectangle rule: exact for a wall at constant force), so the sum
+        over steps is the wall's work, not a sample of its instantaneous power."""
+        dt = self.dt[None]
+        for k in range(self.n_walls):
+            self.walls.work[k] += self.walls.power[k] * dt
+            self.walls.impulse[k] += self.walls.torque[k] * dt
 
     @ti.func
     def finish_ball(self, i, kick):
@@ -704,7 +767,7 @@ class Engine:
             g = self.barrier(g)                           # every ball has moved
             if ti.atomic_or(self.status[None], 0) != OK:
                 break
-            time += dt
+            time = self.clock(self.steps_done[None] + done + 1)
             if tid == 0:
                 self.time[None] = time
             rebuild = self.need_rebuild[None]
@@ -757,6 +820,7 @@ class Engine:
                     self.walls.force[k] = ti.Vector([total[0], total[1], total[2]])
                     self.walls.torque[k] = ti.Vector([total[3], total[4], total[5]])
                     self.walls.power[k] = total[6]
+                self.integrate_wall_loads()
             for i in range(lo, hi):
                 if self.p.active[i]:
                     self.finish_ball(i, True)
@@ -854,6 +918,75 @@ class Engine:
         return worst
 
     @ti.kernel
+    def stiffness_modes(self, out: ti.types.ndarray()):
+        """Per active ball i, into out[i] (6 x 6): the mass-weighted stiffness matrix
+        M^-1/2 K M^-1/2 of its translation and rotation, neighbours held still, over
+        its contacts and near contacts (gap below the skin) with balls and walls.
+
+        A contact with normal n at arm a = r_c n loads the displacement of the
+        contact point, d = x + theta x a, with D = K_s I + (K_n - K_s) n n^T
+        (the engine's series stiffnesses), so it adds J^T D J, J = [I, -[a]x].
+        A ball-ball contact counts with K (1 + m_i / m_j): the relative mode of
+        the pair has K / m_c, m_c = m_i m_j / (m_i + m_j), not K / m_i. The largest
+        eigenvalue omega^2 of out[i] bounds the fastest mode of ball i
+        (Simulation.critical_dt: PFC sums each ball's stiffness over its contacts
+        the same way, its rotation included)."""
+        ti.loop_config(serialize=True)
+        for i in range(self.n_alloc[None]):
+            for a in range(6):
+                for b in range(6):
+                    out[i, a, b] = 0.0
+        cur = self.parity[None]
+        time = self.time[None]
+        eye = ti.Matrix.identity(float, 3)
+        ti.loop_config(serialize=True)
+        for i in range(self.n_alloc[None]):
+            if self.p.active[i]:
+                xi = self.p.x[i]
+                ri = self.contact_radius(i, time)
+                for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
+                    j = self.nb_j[cur, kk]
+                    rj = self.contact_radius(j, time)
+                    d = self.p.x[j] - xi
+                    dist = d.norm()
+                    if self.p.active[j] and dist < ri + rj + self.skin and dist > 0.0:
+                        n = d / dist
+                        kn = series(self.p.kn[i], self.p.kn[j])
+                        ks = series(self.p.ks[i], self.p.ks[j])
+                        mi = self.p.mass[i]
+                        mj = self.p.mass[j]
+                        self.add_mode(out, i, n * ri, n, kn * (1.0 + mi / mj),
+                                      ks * (1.0 + mi / mj), eye)
+                        self.add_mode(out, j, -n * rj, -n, kn * (1.0 + mj / mi),
+                                      ks * (1.0 + mj / mi), eye)
+                for k in range(self.n_walls):
+                    if self.walls.active[k]:
+                        hit, nrm, dist, wp = self.walls.closest(k, xi, ri + self.skin, time)
+                        if hit:
+                            self.add_mode(out, i, nrm * ri, nrm,
+                                          series(self.p.kn_wall[i], self.walls.kn[k]),
+                                          series(self.p.ks_wall[i], self.walls.ks[k]), eye)
+
+    @ti.func
+    def add_mode(self, out: ti.template(), i, a, n, kn, ks, eye):
+        """Add one contact's J^T D J, mass-weighted, to out[i] (stiffness_modes)."""
+        D = ks * eye + (kn - ks) * n.outer_product(n)
+        S = ti.Matrix([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+        DS = -D @ S                           # translation-rotation block
+        SDS = S.transpose() @ D @ S           # rotation block
+        m = self.p.mass[i]
+        inertia = self.p.inertia[i]
+        wt = 1.0 / m
+        wx = 1.0 / ti.sqrt(m * inertia)
+        wr = 1.0 / inertia
+        for r in ti.static(range(3)):
+            for c in ti.static(range(3)):
+                out[i, r, c] += wt * D[r, c]
+                out[i, r, c + 3] += wx * DS[r, c]
+                out[i, c + 3, r] += wx * DS[r, c]
+                out[i, r + 3, c + 3] += wr * SDS[r, c]
+
+    @ti.kernel
     def contact_count(self) -> ti.i32:
         """Ball-ball contacts (overlap > 0) in the current list."""
         total = 0
@@ -890,15 +1023,15 @@ class Engine:
         self.wall_specs = list(walls)
         self.p.from_numpy({"x": np.zeros((0, 3))})
         self._clear_lists()
-        for name in ("n_alloc", "status", "bad_ball", "steps_done", "rebuilds", "parity", "exited",
-                     "broken_count"):
+        for name in ("n_alloc", "status", "bad_ball", "steps_done", "epoch_step", "rebuilds",
+                     "parity", "exited", "broken_count"):
             getattr(self, name)[None] = 0
         self.exit_z[None] = -np.inf
         self.max_speed2[None] = np.inf
         self.exit_r2[None] = 0.0
         self.check_breakage[None] = 1
         self.walls.frozen[None] = 0
-        for name in ("time", "dt", "max_disp2", "beta_n", "beta_s", "mu", "alpha"):
+        for name in ("time", "epoch_time", "dt", "max_disp2", "beta_n", "beta_s", "mu", "alpha"):
             getattr(self, name)[None] = 0.0
         self.need_rebuild[None] = 1
         self.gravity[None] = [0.0, 0.0, -9.81]
@@ -975,7 +1108,8 @@ class Engine:
         for name in CARRIED_SCALARS:
             getattr(self, name)[None] = getattr(other, name)[None]
         self.gravity[None] = other.gravity[None].to_numpy().tolist()
-        for name in ("active", "force", "torque", "power", "gyration", "frozen", "frozen_time"):
+        for name in ("active", "force", "torque", "power", "work", "impulse", "gyration",
+                     "frozen", "frozen_time"):
             getattr(self.walls, name).copy_from(getattr(other.walls, name))
         self.walls.pose_valid[None] = 0
         real = to_numpy_type(self.wall_fs.dtype)

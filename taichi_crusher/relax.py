@@ -97,7 +97,7 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
     e.check_breakage[None] = 0
     act = frozen["active"] == 1
     stiffest = np.maximum.reduce([frozen[k] for k in ("kn", "ks", "kn_wall", "ks_wall")])
-    e.dt[None] = dt_safety * float(np.min(np.sqrt(frozen["mass"][act] / stiffest[act])))
+    e.set_clock(dt=dt_safety * float(np.min(np.sqrt(frozen["mass"][act] / stiffest[act]))))
     cycles, residual = 0, float("nan")
     try:
         sim._primed = False          # a pair overflow in prime() grows the engine and re-primes
@@ -129,8 +129,7 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
             relaxed[name] = saved[name]
         e.p.from_numpy(relaxed)
         e.walls.frozen[None] = 0
-        e.time[None] = scalars["time"]
-        e.steps_done[None] = scalars["steps"]
+        e.set_clock(time=scalars["time"], steps=scalars["steps"])
         e.gravity[None] = scalars["gravity"].tolist()
         e.beta_n[None] = scalars["beta_n"]
         e.beta_s[None] = scalars["beta_s"]

@@ -207,27 +207,47 @@ class Simulation:
 
     # ------------------------------------------------------------ time step
     def critical_dt(self):
-        """min over active balls of sqrt(m / k), k = max(kn, ks) (s).
+        """The stability limit of velocity Verlet, 2 / omega_max (s), for the balls'
+        contacts now (the neighbour list must be current: call after a prime).
 
-        Ball-ball contacts have sqrt(m_c / K) >= that (a weighted mean of the two
-        balls' values) and ball-wall contacts sqrt(m / K) >= sqrt(m / k_ball), so
-        this bounds every single-contact time scale from below.
+        omega_i^2 is the largest eigenvalue of ball i's mass-weighted stiffness
+        matrix, translation and rotation together, summed over its contacts and
+        near contacts (Engine.stiffness_modes), and at least that of one contact
+        with a rigid wall (max(kn, 3.5 ks) / m: a sliding contact point moves the
+        ball and turns it, 1/m + r^2/I = 3.5/m), which a ball in free flight may
+        meet. With ks = kn a ball with N contacts has a rotational mode near
+        sqrt(2.5 N k / m), so the old rule dt = safety x sqrt(m / k) was stable only
+        while safety < 1.26 / sqrt(N) (0.5 at N = 6.4); this one holds for any
+        packing (tests/test_timestep.py).
         """
-        b = self.balls()
-        if len(b["mass"]) == 0:
+        n = self.n
+        if n == 0:
             return math.inf
-        k = np.maximum.reduce([b["kn"], b["ks"], b["kn_wall"], b["ks_wall"]])
-        return float(np.min(np.sqrt(b["mass"] / k)))
+        e = self.engine
+        active = e.p.active.to_numpy()[:n] == 1
+        if not active.any():
+            return math.inf
+        modes = np.zeros((n, 6, 6))
+        e.stiffness_modes(modes)
+        modes = modes[active] if e.rotation else modes[active][:, :3, :3]
+        lam = np.linalg.eigvalsh(modes)[:, -1]
+        mass = e.p.mass.to_numpy()[:n][active]
+        single = np.maximum(e.p.kn_wall.to_numpy()[:n][active],
+                            (3.5 if e.rotation else 1.0) * e.p.ks_wall.to_numpy()[:n][active])
+        lam = np.maximum(lam, single / mass)
+        return float(2.0 / math.sqrt(np.max(lam)))
 
     def _set_dt(self):
         limit = self.critical_dt()
+        if math.isinf(limit) and self.dt > 0:
+            return                  # no ball left: keep the step the last ones had
         if self.requested_dt is not None:
             if self.requested_dt > limit:
                 raise ValueError(f"numerics.dt = {self.requested_dt:.4g} s exceeds the stability "
-                                 f"limit sqrt(m/k) = {limit:.4g} s of the smallest ball")
-            self.engine.dt[None] = self.requested_dt
+                                 f"limit 2 / omega_max = {limit:.4g} s of the balls' contacts")
+            self.engine.set_clock(dt=self.requested_dt)
         else:
-            self.engine.dt[None] = self.dt_safety * limit
+            self.engine.set_clock(dt=self.dt_safety * limit)
 
     # ------------------------------------------------------------ walls
     def wall_index(self, name):
@@ -243,6 +263,14 @@ class Simulation:
         w = self.engine.walls
         return w.force[k].to_numpy(), w.torque[k].to_numpy(), float(w.power[k])
 
+    def wall_work(self, name):
+        """(work the wall has done on the balls (J), angular impulse of the balls'
+        torque on it about its reference point (N m s, 3-vector)), integrated over
+        every step since the scene was built."""
+        k = self.wall_index(name)
+        w = self.engine.walls
+        return float(w.work[k]), w.impulse[k].to_numpy()
+
     # ------------------------------------------------------------ running
     def serial(self):
         """True when this scene runs in the serial-fused mode (auto: by its size)."""
@@ -254,10 +282,10 @@ class Simulation:
         return self.kernel_mode == "serial"
 
     def prime(self):
-        """Set dt, build the neighbour list and evaluate forces (no time passes)."""
-        self._set_dt()
+        """Build the neighbour list, evaluate forces and set dt (no time passes)."""
         self.engine.prime()
         self._check()
+        self._set_dt()
         self._primed = True
 
     def run(self, duration=None, steps=None, on_breakage=None):
@@ -283,6 +311,8 @@ class Simulation:
             todo = min(todo, self.chunk_steps)
             self.engine.advance(todo, self.serial())
             self._check()
+            if self.requested_dt is None:
+                self._set_dt()      # the contacts have changed: so may the limit
             count = int(self.engine.broken_count[None])
             if count:
                 slots = np.unique(self.engine.broken.to_numpy()[:count])

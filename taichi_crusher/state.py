@@ -13,7 +13,7 @@ from taichi.lang.util import to_numpy_type
 #: Per-ball arrays by kind (each a field of the same name).
 VECTORS = ("x", "v", "w", "f", "t", "x_build")
 SCALARS = ("radius", "mass", "inertia", "kn", "ks", "kn_wall", "ks_wall", "strength", "exit_time",
-           "grow0", "birth_time", "relax_until")
+           "grow0", "birth_time", "relax_until", "shrink")
 INTEGERS = ("generation", "active", "ident")
 
 @ti.data_oriented
@@ -46,6 +46,9 @@ class ParticleStore:
         self.grow0 = ti.field(float, c)
         self.birth_time = ti.field(float, c)
         self.relax_until = ti.field(float, c)
+        # relaxation 'inscribed': 1 - contact radius / radius for good (0: none), so that
+        # a fragment's contact sphere fits inside its parent's while it keeps its mass
+        self.shrink = ti.field(float, c)
         self.n = 0                                     # allocated slots (host side)
 
     def to_numpy(self, n=None):

@@ -165,6 +165,10 @@ class WallSet:
         self.force = ti.Vector.field(3, float, nw)      # force of the balls on the wall (N)
         self.torque = ti.Vector.field(3, float, nw)     # their torque about reference() (N m)
         self.power = ti.field(float, nw)                # power the wall delivers to the balls (W)
+        # integrals over the steps since load: work the wall did on the balls (J),
+        # sum of power x dt, and the angular impulse of the balls' torque (N m s)
+        self.work = ti.field(float, nw)
+        self.impulse = ti.Vector.field(3, float, nw)
         self.frozen = ti.field(ti.i32, ())              # 1: every wall rests at frozen_time
         self.frozen_time = ti.field(float, ())
         # pose of each gyrating wall at pose_time (trig and two 3x3 products per
@@ -253,6 +257,8 @@ class WallSet:
             self.force[k] = [0.0, 0.0, 0.0]
             self.torque[k] = [0.0, 0.0, 0.0]
             self.power[k] = 0.0
+            self.work[k] = 0.0
+            self.impulse[k] = [0.0, 0.0, 0.0]
         for s, (a, b) in enumerate(segments):
             self.seg_a[s] = a.tolist()
             self.seg_b[s] = b.tolist()

@@ -49,6 +49,40 @@ def test_platen_q_and_failure_load():
     assert events[0][1] == pytest.approx(expected, rel=1e-2)
 
 
+@pytest.mark.parametrize("relaxation", ["grow", "inscribed"])
+def test_platen_q_of_a_fragment_uses_its_own_size(relaxation):
+    """A fragment whose contact sphere is smaller than its radius R (growing into
+    place, or inscribed for good) between two platens reads q = 0.9003 F / (2R)^2
+    at every stage: its stress takes volume and lever arms from the same radius."""
+    T = 0.1
+    if relaxation == "grow":     # contact radius 0.25 R -> R over T; platens follow it
+        extra = dict(grow0=[0.25], birth_time=[0.0], relax_until=[T])
+        gap, v = 0.249 * R, 0.75 * R / T
+    else:
+        extra = dict(shrink=[0.4])
+        gap, v = 0.599 * R, 0.0
+    platens = [walls.Plane(name="bottom", point=(0, 0, -gap), normal=(0, 0, 1),
+                           velocity=(0, 0, -v)),
+               walls.Plane(name="top", point=(0, 0, gap), normal=(0, 0, -1), velocity=(0, 0, v))]
+    sim = Simulation(domain=([-0.03] * 3, [0.03] * 3), walls=platens, max_radius=R,
+                     gravity=NO_GRAVITY, kernel_mode="serial", breakage=Q_CRITERION, grow=True,
+                     material=Material(youngs_modulus=1e7), contact=Contact(damping_ratio=0.0))
+    sim.add_balls([[0, 0, 0]], R, extra=extra)
+    stages = []
+    for t in (0.2, 0.45, 0.7, 0.95):
+        sim.run(duration=t * T - sim.time)
+        F = sim.wall_load("top")[0][2]
+        rc = sim.engine.contact_radius_of(0)
+        q = breakage.octahedral_shear(sim.engine.stress_of(0).to_numpy())
+        assert F > 0
+        assert q == pytest.approx(breakage.PLATEN_Q_FACTOR * F / (2 * R) ** 2, rel=5e-3)
+        stages.append(rc / R)
+    if relaxation == "grow":
+        np.testing.assert_allclose(stages, [0.4, 0.5875, 0.775, 0.9625], rtol=1e-3)
+    else:
+        np.testing.assert_allclose(stages, 0.6)
+
+
 def test_contact_force_criterion_breaks_at_sigma_d2():
     """de Bono & McDowell criterion: the largest contact force reaches sigma_s d^2."""
     sigma_s = 20e6
@@ -131,7 +165,7 @@ def test_breaker_replaces_the_ball_and_relaxes_with_freeze():
     """The platen ball splits into three fragments; mass is conserved exactly; the
     freeze leaves fragment overlaps below 1 % of their radius; the event is logged."""
     sim = platen_scene(20e6, half_box=1.0)
-    b = breakage.Breaker(kind="triple", rng=np.random.default_rng(5))
+    b = breakage.Breaker(kind="triple", rng=np.random.default_rng(5), relaxation="freeze")
     mass0 = sim.balls()["mass"].sum()
     for _ in range(100):
         sim.run(duration=2e-5, on_breakage=b)
@@ -272,14 +306,21 @@ def test_energy_each_relaxation_injects_into_a_packing():
     their overlaps (about R) store >= 100x the strain energy the parent held at
     failure between platens. 'grow' starts with disjoint contact spheres (energy
     unchanged at the split, to round-off) and injects the work of pushing the
-    neighbours aside at the growth speed v: kinetic, so ~ v^2 (doubling v
-    multiplies it by 3 to 6)."""
+    neighbours aside at the growth speed v, part kinetic (~ v^2), part strain:
+    doubling v multiplies it by 2 to 6 (2.3 measured at the contact-aware dt).
+    'inscribed' places disjoint contact spheres inside the parent's: the split
+    only removes the parent's contacts, so it injects nothing (the energy can only
+    fall by the parent's own strain energy, ~0 here)."""
     kw = dict(youngs_modulus=1e9, n=40, settle_time=0.1)
     none = bed.relaxation_energy("none", **kw)
     slow = bed.relaxation_energy("grow", grow_speed=0.5, **kw)
     fast = bed.relaxation_energy("grow", grow_speed=1.0, **kw)
+    inscribed = bed.relaxation_energy("inscribed", **kw)
     assert none["injected_j"] >= 100 * none["reference_j"]
     assert slow["energy_after_split_j"] == pytest.approx(slow["energy_before_j"], abs=1e-9)
     assert 0 < slow["injected_j"] < 1e-3 * none["injected_j"]
-    assert 3.0 <= fast["injected_j"] / slow["injected_j"] <= 6.0
+    assert 2.0 <= fast["injected_j"] / slow["injected_j"] <= 6.0
+    assert inscribed["energy_after_split_j"] <= inscribed["energy_before_j"] + 1e-12
+    assert inscribed["injected_j"] <= 1e-4 * inscribed["energy_before_j"]
+    assert inscribed["injected_j"] < 1e-2 * slow["injected_j"]
     assert slow["kinetic_end_j"] >= 0.5 * slow["energy_end_j"]

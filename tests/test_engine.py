@@ -52,24 +52,32 @@ def test_broadphase_after_moving_past_the_skin(mode):
     sim.add_balls(x, d / 2, v=v)
     sim.run(duration=0.02)
     assert sim.engine.rebuilds[None] >= 5
-    b = sim.engine.p.to_numpy(sim.n)
+    for _ in range(100):            # stop at a moment when some balls touch
+        b = sim.engine.p.to_numpy(sim.n)
+        touching = brute_pairs(b["x"], b["radius"], 0.0)
+        if touching:
+            break
+        sim.run(steps=7)
     listed = set(map(tuple, sim.engine.pairs().tolist()))
     assert listed == brute_pairs(b["x_build"], b["radius"], sim.engine.skin)
-    touching = brute_pairs(b["x"], b["radius"], 0.0)
     assert touching and touching <= listed
     assert sim.engine.contact_count() == len(touching)
 
 
 def gas(dt_safety, steps, seed=5):
-    """500 balls, beta = mu = 0, no gravity, in a box of frictionless planes."""
+    """500 balls, beta = mu = 0, no gravity, in a box of frictionless planes, at a
+    fixed dt = dt_safety x sqrt(m / k) of the smallest ball (the automatic dt follows
+    the contacts, which would mix dt changes into the convergence)."""
     rng = np.random.default_rng(seed)
     d = rng.uniform(0.008, 0.012, 500)
+    r = d.min() / 2
+    dt = dt_safety * math.sqrt(2650.0 * 4.0 / 3.0 * math.pi * r ** 3 / (4.0 * r * 1e8))
     L = 0.2
     x = feed.place_in_box(d, [0, 0, 0], [L] * 3, rng)
     sim = Simulation(domain=([-0.01] * 3, [L + 0.01] * 3),
                      walls=walls.box([0] * 3, [L] * 3, friction=0.0), max_radius=0.006,
                      gravity=NO_GRAVITY, material=Material(youngs_modulus=1e8),
-                     contact=Contact(damping_ratio=0.0, friction=0.0), dt_safety=dt_safety,
+                     contact=Contact(damping_ratio=0.0, friction=0.0), dt=dt,
                      capacity=500, kernel_mode="serial", chunk_steps=steps // 100)
     sim.add_balls(x, d / 2, v=rng.normal(0, 1.0, (500, 3)))
     sim.prime()
@@ -181,28 +189,34 @@ def test_same_seed_same_result():
 
 
 def test_dt_above_the_stability_limit_is_refused():
-    """A requested dt above min sqrt(m/k) fails before any step, giving the limit."""
+    """A requested dt above the stability limit fails before any step, giving the limit."""
     sim = small_scene()
     limit = sim.critical_dt()
     bad = Simulation(domain=([-0.01] * 3, [0.11] * 3), max_radius=0.01, dt=2 * limit,
                      material=Material(youngs_modulus=1e8))
     bad.add_balls(sim.balls()["x"], sim.balls()["radius"])
-    with pytest.raises(ValueError, match=f"stability limit sqrt\\(m/k\\) = {limit:.4g} s"):
+    with pytest.raises(ValueError, match=f"stability limit 2 / omega_max = {limit:.4g} s"):
         bad.run(steps=1)
     assert bad.steps == 0
 
 
 def test_dt_follows_the_smallest_ball():
-    """dt = safety * sqrt(m/k) of the smallest ball; it falls when a smaller ball enters."""
+    """dt = safety x 2 / omega_max; a small free ball that enters sets it through its
+    single-contact mode, omega^2 = 3.5 k / m (a contact point that slides moves and
+    turns the ball: 1/m + r^2/I = 3.5/m), so dt = 0.2 x 2 sqrt(m / (3.5 k))."""
     sim = small_scene()
     sim.run(steps=10)
+    assert sim.dt == pytest.approx(0.2 * sim.critical_dt(), rel=1e-12)
     b = sim.balls()
     k = np.argmin(b["radius"])
-    assert sim.dt == pytest.approx(0.2 * math.sqrt(b["mass"][k] / b["kn"][k]), rel=1e-12)
-    old = sim.dt
+    assert sim.dt <= 0.2 * 2.0 * math.sqrt(b["mass"][k] / (3.5 * b["kn"][k])) * (1 + 1e-12)
     sim.add_balls([[0.05, 0.05, 0.095]], 0.002)
     sim.run(steps=10)
-    assert sim.dt == pytest.approx(old * 0.002 / b["radius"][k], rel=1e-9)
+    new = sim.balls()
+    k = np.argmin(new["radius"])
+    assert new["radius"][k] == 0.002
+    assert sim.dt == pytest.approx(0.2 * 2.0 * math.sqrt(new["mass"][k] / (3.5 * new["kn"][k])),
+                                   rel=1e-9)
 
 
 def test_ball_leaving_the_domain_stops_with_a_diagnostic():

@@ -18,7 +18,7 @@ import numpy as np
 
 from . import runtime
 from . import engine as engine_pool
-from .engine import OK, PAIR_OVERFLOW, STALLED, STATUS_TEXT
+from .engine import NON_FINITE, OK, PAIR_OVERFLOW, STALLED, STATUS_TEXT
 
 #: From this many balls auto runs the threaded workers. On the 2-core reference machine
 #: 2 threads against serial: 0.91x at 100 balls, 1.51x at 300, 1.78x at 1,000 (the
@@ -354,10 +354,15 @@ class Simulation:
         i = int(e.bad_ball[None])
         x = e.p.x[i].to_numpy()
         v = e.p.v[i].to_numpy()
+        hint = ""
+        if e.breakage and float(e.p.strength[i]) == 0.0 and status != NON_FINITE:
+            hint = ("; this ball cannot break (below the comminution limit d_min): one nipped "
+                    "by rigid walls in a gap smaller than itself, alone or in a bridge of "
+                    "such balls, is squeezed out at the speed the closing gap forces on it")
         raise SimulationError(f"step {self.steps}, t = {self.time:.6g} s: ball {int(e.p.ident[i])} "
                               f"(slot {i}, radius {e.p.radius[i]:.4g} m) at x = {x}, v = {v}: "
                               + str(STATUS_TEXT.get(status, status)).format(
-                                  bound=math.sqrt(float(e.max_speed2[None]))))
+                                  bound=math.sqrt(float(e.max_speed2[None]))) + hint)
 
     def energy(self):
         """Dict of energies (J): kinetic, rotational, gravity, strain_pairs, strain_walls, total."""

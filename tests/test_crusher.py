@@ -134,6 +134,50 @@ def test_paper_feed_without_breakage_chokes(tmp_path):
     assert s["product_mass_kg"] + s["retained_mass_kg"] == pytest.approx(s["feed_mass_kg"],
                                                                         rel=1e-13)
     assert abs(s["mass_balance_error"]) <= 1e-12
+    # power is measured, not sampled: the interval means times their intervals add
+    # up to the mantle's total work, which is the summary's mean power x time
+    ts = pd.read_csv(tmp_path / "timeseries.csv")
+    spans = np.diff(ts["time_s"].to_numpy())
+    work = np.sum(ts["mantle_power_w"].to_numpy()[1:] * spans)
+    assert s["mantle_work_j"] > 0
+    assert work == pytest.approx(s["mantle_work_j"], rel=1e-9)
+    assert s["mantle_power_w"] == pytest.approx(s["mantle_work_j"] / s["mantle_time_s"],
+                                                rel=1e-12)
+
+
+@pytest.mark.slow
+def test_unbreakable_balls_larger_than_the_css_pass_safely(tmp_path):
+    """The worst case for a rigid mantle: balls below the comminution limit (they
+    cannot break) and larger than the CSS (3.5-3.9 mm through 3 mm) at the paper's
+    stiffness. Nipped alone or in bridges they are squeezed out of the closing gap;
+    the run must neither blow up (speed bound 50 m/s) nor lose a ball."""
+    conf = cfg.build(cfg.CrusherConfig, {
+        "geometry": {"css_mm": 3}, "feed": {"n": 60, "d_min_mm": 3.5, "d_max_mm": 3.9, "seed": 2},
+        "breakage": {"enabled": True}, "numerics": {"dt_safety": 0.5, "kernel_mode": "serial"},
+        "settle": {"max_time_s": 0.2}, "stop": {"time_s": 1.5, "stall_s": 0.5},
+        "output": {"every_s": 0.05}})
+    s = crusher.run(conf, tmp_path, progress=lambda m: None)
+    assert s["stop_reason"] == "all feed exited"
+    assert s["breakage_events"] == 0 and s["product_balls"] == 60
+    assert abs(s["mass_balance_error"]) <= 1e-12
+
+
+def test_a_ball_that_cannot_break_says_so_when_squeezed_out(tmp_path):
+    """Three unbreakable balls stacked between platens that close past them: the
+    middle one is squeezed out; the error names the cause."""
+    from taichi_crusher.engine import Q_CRITERION
+    from taichi_crusher.simulation import SimulationError
+    r, v = 0.0019, 0.2
+    platens = [walls.Plane(name="bottom", point=(0, 0, -3 * r), normal=(0, 0, 1),
+                           velocity=(0, 0, v)),
+               walls.Plane(name="top", point=(0, 0, 3 * r), normal=(0, 0, -1),
+                           velocity=(0, 0, -v))]
+    sim = Simulation(domain=([-0.02] * 3, [0.02] * 3), walls=platens, max_radius=r,
+                     gravity=(0, 0, 0), kernel_mode="serial", breakage=Q_CRITERION,
+                     material=Material(youngs_modulus=70e9), dt_safety=0.5)
+    sim.add_balls([[0, 0, -2 * r], [1e-5, 0, 0], [0, 1e-5, 2 * r]], r, strength=[0, 0, 0])
+    with pytest.raises(SimulationError, match="cannot break .* squeezed out"):
+        sim.run(duration=0.01)
 
 
 def test_same_seed_same_product_table(tmp_path):

@@ -23,13 +23,13 @@ import math
 
 import numpy as np
 
-RELAXATIONS = ("inscribed", "grow", "freeze", "none")
+RELAXATIONS = ("expand", "inscribed", "grow", "freeze", "none")
 GROW_START = 0.25   # contact radius / radius at birth: siblings disjoint needs <= 0.29 (triple)
 TRIPLE_FRACTIONS = (0.6, 0.3, 0.1)
 EQUAL_FRACTIONS = (0.5, 0.5)
 #: relaxations whose fragments have a contact radius other than their radius
 #: (the engine compiles scaled contact radii in for them: Simulation(grow=True))
-SCALED_CONTACTS = ("inscribed", "grow")
+SCALED_CONTACTS = ("expand", "inscribed", "grow")
 PLATEN_Q_FACTOR = 2.0 * math.sqrt(2.0) / math.pi      # q = 0.9003 F / d^2
 Q_OVER_SIGMA = 0.9                                   # paper: q = 0.9 sigma
 
@@ -142,7 +142,10 @@ class Breaker:
     factor until they fit inside the parent without touching, inscribed_layout;
     each keeps its exact mass share, so its radius, the one sizes, strengths and
     stresses are reported for, is the mass-equivalent one and its contact sphere
-    (1 - shrink) x that, for good), 'freeze' (the paper's freeze state,
+    (1 - shrink) x that, for good), 'expand' (no knob either: placed as
+    'inscribed', then each step every such fragment regrows into half the
+    smallest gap around it, Engine.finish_ball, so it regains its size as fast as
+    the bed makes room and never overlaps by growing), 'freeze' (the paper's freeze state,
     relax.freeze), 'grow' (fragments grow into place: each starts with a contact
     radius of GROW_START x its radius, small enough that siblings do not touch,
     and grows at ``grow_speed`` m/s to its radius; its mass is its full share
@@ -182,6 +185,8 @@ class Breaker:
     def __call__(self, sim, slots):
         """on_breakage handler for Simulation.run."""
         e = sim.engine
+        if self.relaxation == "expand":
+            e.regrow[None] = 1
         data = e.p.to_numpy(sim.n)
         new = {k: [] for k in ("x", "radius", "mass", "v", "w", "generation", "grow0", "shrink")}
         t = sim.time
@@ -195,7 +200,7 @@ class Breaker:
             # the parent's contact sphere now, relative to its radius (1 but for
             # growing or inscribed fragments): the fragments go inside it
             g = e.contact_radius_of(int(slot)) / r if e.grow else 1.0
-            if self.relaxation == "inscribed":
+            if self.relaxation in ("inscribed", "expand"):
                 s, axial, radial = inscribed_layout(self.kind)
                 centres = data["x"][slot] + g * r * (axial[:, None] * n3[None, :]
                                                      + radial[:, None] * n1[None, :])

@@ -335,10 +335,11 @@ class BreakageConfig:
     weibull_modulus: float = spec(2.65, "", lo=0, lo_open=True, hi=100,
                                   doc="Weibull modulus m (Table 4: 2.65; text: 2.95)")
     d_min_mm: float = spec(4.0, "mm", lo=0, doc="comminution limit: smaller balls never break")
-    relaxation: str = spec("grow", choices=("inscribed", "grow", "freeze", "none"),
+    relaxation: str = spec("grow", choices=("expand", "inscribed", "grow", "freeze", "none"),
                            doc="how fragment overlaps are relaxed: fragments inscribed in "
                                "their parent without overlap (mass kept, contact sphere "
-                               "smaller), fragments that grow into place, the paper's freeze "
+                               "smaller) that regrow into free space (expand) or stay "
+                               "small (inscribed), fragments that grow into place, the paper's freeze "
                                "state, or not at all")
     freeze_tolerance: float = spec(0.01, "", lo=0, lo_open=True,
                                    doc="freeze ends when fragment overlaps < this x radius")

@@ -158,6 +158,8 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
                 recorded.add(b["ident"][i])
                 product.append(dict(id=int(b["ident"][i]), exit_time_s=float(b["exit_time"][i]),
                                     diameter_mm=2e3 * float(b["radius"][i]),
+                                    contact_diameter_mm=2e3 * float(b["radius"][i]
+                                                                    * (1.0 - b["shrink"][i])),
                                     mass_kg=float(b["mass"][i]),
                                     generation=int(b["generation"][i])))
                 last_exit = max(last_exit, float(b["exit_time"][i]))
@@ -226,8 +228,8 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
     retained = pd.DataFrame(dict(id=b["ident"], diameter_mm=2e3 * b["radius"], mass_kg=b["mass"],
                                  generation=b["generation"], x_m=b["x"][:, 0], y_m=b["x"][:, 1],
                                  z_m=b["x"][:, 2]))
-    prod = pd.DataFrame(product, columns=["id", "exit_time_s", "diameter_mm", "mass_kg",
-                                          "generation"]).sort_values(["exit_time_s", "id"])
+    prod = pd.DataFrame(product, columns=["id", "exit_time_s", "diameter_mm",
+                                          "contact_diameter_mm", "mass_kg", "generation"]).sort_values(["exit_time_s", "id"])
     sieves = np.asarray(conf.output.sieves_mm)
     d_prod, m_prod = prod["diameter_mm"].to_numpy(), prod["mass_kg"].to_numpy()
     psd_product = stats.passing(d_prod, m_prod, sieves)

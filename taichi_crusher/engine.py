@@ -56,7 +56,8 @@ STEP, PRIME, COMPLETE = 0, 1, 2   # cycle modes
 NO_BREAKAGE, Q_CRITERION, FORCE_CRITERION = 0, 1, 2   # breakage criteria (compiled in)
 #: 0-d fields a grown engine takes over (the list state is rebuilt, not copied)
 CARRIED_SCALARS = ("n_alloc", "time", "epoch_time", "epoch_step", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
-                   "rebuilds", "exit_z", "exit_r2", "exited", "check_breakage", "max_speed2")
+                   "rebuilds", "exit_z", "exit_r2", "exited", "check_breakage", "max_speed2",
+                   "regrow")
 MAX_CELLS_PER_BALL, MIN_CELL_CAP = 64, 1 << 18   # grid size cap (cells per ball slot, floor)
 STATUS_TEXT = {OK: "ok", PAIR_OVERFLOW: "neighbour pair capacity exceeded",
                OUT_OF_DOMAIN: "ball left the simulation domain",
@@ -143,6 +144,10 @@ class Engine:
         # contact radius of each ball in this force pass (grow: set by the wall loop,
         # read by the pair loop, so a neighbour's growth is evaluated once, not per pair)
         self.rc = ti.field(float, c if self.grow else 1)
+        # relaxation 'expand': 1 lets inscribed fragments (shrink > 0) regrow into the
+        # free space around them; gap: each ball's smallest gap in this force pass
+        self.regrow = ti.field(ti.i32, ())
+        self.gap = ti.field(float, c if self.grow else 1)
         self.stress_sum = ti.Matrix.field(3, 3, float, nb)   # sum (x_c - x_p) (x) F (N m)
         self.max_force = ti.field(float, nb)                 # largest contact force (N)
         self.check_breakage = ti.field(ti.i32, ())           # 0 during a freeze
@@ -388,14 +393,22 @@ class Engine:
         m = self.p.mass[i]
         xi = self.p.x[i]
         ri = self.contact_radius(i, time)
+        expanding = 0
         if ti.static(self.grow):
             self.rc[i] = ri
+            self.gap[i] = self.p.radius[i] - ri      # room it may regrow by, at most
+            expanding = self.regrow[None] and self.p.shrink[i] > 0.0
         f = m * self.gravity[None]
         tq = ti.Vector([0.0, 0.0, 0.0])
         stress = ti.Matrix.zero(float, 3, 3)
         fmax = 0.0
         for k in range(self.n_walls):
             touching = 0
+            if ti.static(self.grow):
+                if expanding and self.walls.active[k]:
+                    near, _n, gdist, _p = self.walls.closest(k, xi, self.p.radius[i], time)
+                    if near:
+                        self.gap[i] = ti.min(self.gap[i], gdist - ri)
             if self.walls.active[k]:
                 hit, nrm, dist, wp = self.walls.closest(k, xi, ri, time)
                 if hit:
@@ -481,6 +494,12 @@ class Engine:
             d = self.p.x[j] - xi
             dist2 = d.norm_sqr()
             rsum = ri + self.pass_radius(j)
+            if ti.static(self.grow):
+                if self.regrow[None] and self.p.active[j] and \
+                        (self.p.shrink[i] > 0.0 or self.p.shrink[j] > 0.0):
+                    gap = ti.sqrt(dist2) - rsum          # order-free: atomic min is exact
+                    ti.atomic_min(self.gap[i], gap)
+                    ti.atomic_min(self.gap[j], gap)
             fs_new = ti.Vector([0.0, 0.0, 0.0])
             fc = ti.Vector([0.0, 0.0, 0.0])
             arm_j = ti.Vector([0.0, 0.0, 0.0])
@@ -647,6 +666,13 @@ class Engine:
             self.p.t[i] = tq
         if kick:
             self.kick(i, 0.5 * self.dt[None])
+        if ti.static(self.grow):
+            if kick and self.regrow[None] and self.p.shrink[i] > 0.0:
+                # regrow into half the smallest gap (a neighbour may grow into the
+                # other half): no new overlap, so no energy is injected
+                r = self.p.radius[i]
+                rc = ti.min(r, self.rc[i] + 0.5 * ti.max(self.gap[i], 0.0))
+                self.p.shrink[i] = ti.max(1.0 - rc / r, 0.0)
         if ti.static(self.breakage):
             if self.check_breakage[None] and self.p.strength[i] > 0.0:
                 if self.reaches_strength(i):

@@ -310,12 +310,14 @@ def test_energy_each_relaxation_injects_into_a_packing():
     doubling v multiplies it by 2 to 6 (2.3 measured at the contact-aware dt).
     'inscribed' places disjoint contact spheres inside the parent's: the split
     only removes the parent's contacts, so it injects nothing (the energy can only
-    fall by the parent's own strain energy, ~0 here)."""
+    fall by the parent's own strain energy, ~0 here); 'expand' then regrows them
+    into free space only, so it injects nothing either."""
     kw = dict(youngs_modulus=1e9, n=40, settle_time=0.1)
     none = bed.relaxation_energy("none", **kw)
     slow = bed.relaxation_energy("grow", grow_speed=0.5, **kw)
     fast = bed.relaxation_energy("grow", grow_speed=1.0, **kw)
     inscribed = bed.relaxation_energy("inscribed", **kw)
+    expand = bed.relaxation_energy("expand", **kw)
     assert none["injected_j"] >= 100 * none["reference_j"]
     assert slow["energy_after_split_j"] == pytest.approx(slow["energy_before_j"], abs=1e-9)
     assert 0 < slow["injected_j"] < 1e-3 * none["injected_j"]
@@ -323,4 +325,8 @@ def test_energy_each_relaxation_injects_into_a_packing():
     assert inscribed["energy_after_split_j"] <= inscribed["energy_before_j"] + 1e-12
     assert inscribed["injected_j"] <= 1e-4 * inscribed["energy_before_j"]
     assert inscribed["injected_j"] < 1e-2 * slow["injected_j"]
+    # 'expand' regrows only into free space: no more than 'inscribed' injects
+    assert expand["energy_after_split_j"] <= expand["energy_before_j"] + 1e-12
+    assert expand["injected_j"] <= 1e-4 * expand["energy_before_j"]
+    assert expand["injected_j"] < 1e-2 * slow["injected_j"]
     assert slow["kinetic_end_j"] >= 0.5 * slow["energy_end_j"]

@@ -103,7 +103,7 @@ PHYSICAL = st.fixed_dictionaries({
     "feed.d_min_mm": st.floats(10, 20), "feed.seed": st.integers(0, 99),
     "material.youngs_modulus_gpa": st.floats(0.1, 1.0), "contact.friction": st.floats(0, 1),
     "contact.damping_ratio": st.floats(0, 0.95), "breakage.enabled": st.booleans(),
-    "breakage.relaxation": st.sampled_from(["inscribed", "grow", "freeze", "none"]),
+    "breakage.relaxation": st.sampled_from(["expand", "inscribed", "grow", "freeze", "none"]),
     "breakage.split": st.sampled_from(["triple", "equal"]),
     "breakage.sigma0_ref_mpa": st.floats(0.3, 30), "numerics.dt_safety": st.floats(0.05, 1.0),
     "numerics.max_speed_m_s": st.floats(0.5, 50),

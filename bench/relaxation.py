@@ -1,0 +1,180 @@
+"""Fragment relaxation methods judged by measurement (issue 13, docs/breakage.md).
+
+For one base case (configs/paper.yaml, or it with --set overrides such as the
+fast preset's E and dt), each method runs over the same replicate seeds through
+the sweep runner (so it resumes): 'grow' at its growth speed halved, as set and
+doubled; 'expand' and 'inscribed' (no knob). Per method: the product's P50,
+P80, % passing 8 and 5.6 mm, the smallest product ball and the breakage
+events (mean and range over seeds), CPU time per case, and the energy one
+breakage injects into a packing at the base stiffness (bed.relaxation_energy:
+a conservative bed, so the change of total energy is what the split and its
+relaxation add) against the parent's strain energy at failure. A knob matters
+when halving or doubling it moves a statistic by more than the seed range.
+
+    python bench/relaxation.py --out results/relaxation/paper --jobs 2
+    python bench/relaxation.py --out results/relaxation/fast \\
+        --set material.youngs_modulus_gpa=5 numerics.dt_safety=0.5
+
+Writes relaxation.csv, energy.csv and a README generated from them into --out.
+"""
+import argparse
+import os
+import time
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from taichi_crusher import bed, psd as stats, sweep
+from taichi_crusher.io import write_csv, write_text
+from throughput import commit as this_commit
+from throughput import machine
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+GROW_SPEED = 0.5
+METHODS = {
+    "grow_0.25": {"breakage.relaxation": "grow", "breakage.grow_speed_m_s": GROW_SPEED / 2},
+    "grow_0.5": {"breakage.relaxation": "grow", "breakage.grow_speed_m_s": GROW_SPEED},
+    "grow_1.0": {"breakage.relaxation": "grow", "breakage.grow_speed_m_s": GROW_SPEED * 2},
+    "expand": {"breakage.relaxation": "expand"},
+    "inscribed": {"breakage.relaxation": "inscribed"},
+}
+
+
+def value(text):
+    return yaml.safe_load(text)
+
+
+def run_method(name, base_set, seeds, out, jobs):
+    path = os.path.join(out, f"{name}.sweep.yaml")
+    spec = {"base": os.path.relpath(os.path.join(ROOT, "configs", "paper.yaml"), out),
+            "seeds": list(seeds), "set": {**base_set, **METHODS[name]}}
+    os.makedirs(out, exist_ok=True)
+    with open(path, "w") as fh:
+        yaml.safe_dump(spec, fh, sort_keys=False)
+    sweep.run(sweep.Sweep(path), os.path.join(out, name), jobs=jobs, resume=True, progress=False)
+
+
+def per_case(out, name):
+    """One row per finished case: the summary's statistics and the fines from product.csv."""
+    folder = os.path.join(out, name)
+    s = pd.read_csv(os.path.join(folder, "summary.csv"))
+    rows = []
+    for _, r in s[~sweep.failed(s)].iterrows():
+        prod = pd.read_csv(os.path.join(folder, "cases", r["case"], "product.csv"))
+        d, m = prod["diameter_mm"].to_numpy(), prod["mass_kg"].to_numpy()
+        rows.append(dict(case=r["case"], P50_mm=r["P50_mm"], P80_mm=r["P80_mm"],
+                         passing_8mm=float(stats.passing(d, m, [8.0])[0]),
+                         passing_5p6mm=float(stats.passing(d, m, [5.6])[0]),
+                         smallest_mm=float(d.min()), events=r["breakage_events"],
+                         cpu_s=r["cpu_time_s"], wall_s=r["wall_time_s"]))
+    return pd.DataFrame(rows), int(sweep.failed(s).sum()), len(s)
+
+
+STATS = ("P50_mm", "P80_mm", "passing_8mm", "passing_5p6mm", "smallest_mm", "events")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--out", required=True)
+    p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="overrides of configs/paper.yaml for every case")
+    p.add_argument("--methods", nargs="+", default=list(METHODS), choices=list(METHODS))
+    p.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3])
+    p.add_argument("--jobs", type=int, default=1)
+    p.add_argument("--compare-only", action="store_true")
+    args = p.parse_args()
+    base_set = dict((k, value(v)) for k, v in (kv.split("=", 1) for kv in args.set))
+    started = time.time()
+    if not args.compare_only:
+        for name in args.methods:
+            run_method(name, base_set, args.seeds, args.out, args.jobs)
+            print(f"{name}: done", flush=True)
+    rows, cases = [], {}
+    for name in args.methods:
+        if not os.path.exists(os.path.join(args.out, name, "summary.csv")):
+            continue
+        c, failed, n = per_case(args.out, name)
+        cases[name] = c
+        row = dict(method=name, settings=", ".join(f"{k}={v}" for k, v in METHODS[name].items()),
+                   seeds=n, failed=failed, cpu_s_per_case=c["cpu_s"].mean(),
+                   wall_s_per_case=c["wall_s"].mean())
+        for col in STATS:
+            row[col] = c[col].mean()
+            row[f"{col}_range"] = np.ptp(c[col]) if len(c) else np.nan
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    # the knob: grow's statistics at half and double speed against its own seed range
+    knob = []
+    if {"grow_0.25", "grow_0.5", "grow_1.0"} <= set(cases):
+        mid = table.set_index("method").loc["grow_0.5"]
+        for other in ("grow_0.25", "grow_1.0"):
+            o = table.set_index("method").loc[other]
+            for col in STATS:
+                scatter = max(mid[f"{col}_range"], o[f"{col}_range"])
+                knob.append(dict(change=f"grow_0.5 -> {other}", statistic=col,
+                                 delta=o[col] - mid[col], seed_range=scatter,
+                                 beyond_scatter=abs(o[col] - mid[col]) > scatter))
+    knob = pd.DataFrame(knob)
+    E = float(base_set.get("material.youngs_modulus_gpa", 70.0)) * 1e9
+    energy = []
+    for name in args.methods:
+        m = METHODS[name]
+        e = bed.relaxation_energy(m["breakage.relaxation"], youngs_modulus=E,
+                                  grow_speed=m.get("breakage.grow_speed_m_s", GROW_SPEED))
+        energy.append(dict(method=name, injected_j=e["injected_j"],
+                           parent_strain_at_failure_j=e["reference_j"],
+                           ratio=e["injected_j"] / e["reference_j"]))
+    energy = pd.DataFrame(energy)
+    write_csv(table, os.path.join(args.out, "relaxation.csv"))
+    write_csv(knob, os.path.join(args.out, "knob.csv"))
+    write_csv(energy, os.path.join(args.out, "energy.csv"))
+    print(table.to_string(index=False))
+    print(knob.to_string(index=False))
+    print(energy.to_string(index=False))
+    write_readme(args, base_set, table, knob, energy, time.time() - started)
+
+
+def fmt(v):
+    if isinstance(v, (float, np.floating)):
+        return "" if np.isnan(v) else f"{v:.3g}"
+    return str(v)
+
+
+def md(df, cols):
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for _, r in df.iterrows()]
+    return "\n".join(lines)
+
+
+def write_readme(args, base_set, table, knob, energy, wall):
+    cols = ["method", "seeds", "failed", "cpu_s_per_case"]
+    for c in STATS:
+        cols += [c, f"{c}_range"]
+    text = f"""# Relaxation methods at {', '.join(f'{k}={v}' for k, v in base_set.items()) or 'the paper fidelity'}
+
+Made by `python bench/relaxation.py --out {args.out} --seeds {' '.join(map(str, args.seeds))}
+--jobs {args.jobs}{' --set ' + ' '.join(args.set) if args.set else ''}` at commit {this_commit()}
+({wall:.0f} s wall for this call; machine: {machine()}). Base: configs/paper.yaml (CSS 15 mm,
+300 rpm, 200 balls of 14-28 mm){' with ' + ', '.join(args.set) if args.set else ''}. Means over
+seeds, with the range (max - min) beside each; fines (% passing) from product.csv.
+
+{md(table, cols)}
+
+## grow's knob: its speed halved and doubled, against the seed range
+
+{md(knob, ['change', 'statistic', 'delta', 'seed_range', 'beyond_scatter']) if len(knob) else 'not run'}
+
+## Energy one breakage injects into a packing (bed.relaxation_energy, same E)
+
+{md(energy, ['method', 'injected_j', 'parent_strain_at_failure_j', 'ratio'])}
+
+relaxation.csv, knob.csv and energy.csv hold these tables; each method's sweep is in its
+folder (rerun the command to resume).
+"""
+    write_text(text, os.path.join(args.out, "README.md"))
+
+
+if __name__ == "__main__":
+    main()

@@ -1050,7 +1050,7 @@ class Engine:
         self.p.from_numpy({"x": np.zeros((0, 3))})
         self._clear_lists()
         for name in ("n_alloc", "status", "bad_ball", "steps_done", "epoch_step", "rebuilds",
-                     "parity", "exited", "broken_count"):
+                     "parity", "exited", "broken_count", "regrow"):
             getattr(self, name)[None] = 0
         self.exit_z[None] = -np.inf
         self.max_speed2[None] = np.inf

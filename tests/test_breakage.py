@@ -183,13 +183,34 @@ def test_breaker_replaces_the_ball_and_relaxes_with_freeze():
     assert len(fresh) == 3 and fresh_overlaps(sim, fresh) <= 0.01
 
 
+def test_expand_regrows_into_free_space_and_never_overlaps():
+    """Relaxation 'expand': a fragment whose contact sphere is 0.6 R regrows into
+    half its smallest gap each step: one 0.8 R from a plane comes to touch it
+    without overlapping, one in free space regains its whole radius."""
+    plane = walls.Plane(name="floor", point=(0, 0, -0.8 * R), normal=(0, 0, 1))
+    sim = Simulation(domain=([-0.1] * 3, [0.1] * 3), walls=[plane], max_radius=R,
+                     gravity=NO_GRAVITY, kernel_mode="serial", breakage=Q_CRITERION, grow=True)
+    sim.add_balls([[0, 0, 0], [0.05, 0.05, 0.05]], R, extra=dict(shrink=[0.4, 0.4]))
+    sim.engine.regrow[None] = 1
+    seen = []
+    for _ in range(10):
+        sim.run(steps=10)
+        rc = sim.engine.contact_radius_of(0)
+        assert rc <= 0.8 * R * (1 + 1e-12)            # never into the plane
+        seen.append(rc)
+    assert seen[-1] == pytest.approx(0.8 * R, rel=1e-6) and seen[0] < seen[-1]
+    assert sim.engine.contact_radius_of(1) == pytest.approx(R, rel=1e-12)
+    assert np.all(sim.balls()["v"] == 0.0)            # growth pushed nothing
+
+
 def split_in_free_space(relaxation, grow_speed=1.0, beta=0.11):
     """A ball at rest, no walls, no gravity, loaded along z (stress sum set by hand)
     and split by the Breaker into three fragments; returns (sim, breaker, fragment slots)."""
     sim = Simulation(domain=([-0.5] * 3, [0.5] * 3), max_radius=R, gravity=NO_GRAVITY,
                      kernel_mode="serial", breakage=Q_CRITERION,
                      contact=Contact(damping_ratio=beta),
-                     local_damping=relaxation == "freeze", grow=relaxation == "grow")
+                     local_damping=relaxation == "freeze",
+                     grow=relaxation in breakage.SCALED_CONTACTS)
     sim.add_balls([[0, 0, 0]], R)
     sim.prime()
     sim.engine.stress_sum[0] = np.diag([0.0, 0.0, -1.0]).tolist()   # compression along z

@@ -9,7 +9,9 @@ files use mm, GPa, MPa, rpm and degrees where the key name says so
 expose SI values through properties.
 """
 from dataclasses import MISSING, dataclass, field, fields, is_dataclass
+import functools
 import math
+import re
 import typing
 
 import yaml
@@ -125,11 +127,50 @@ def to_dict(obj):
     return out
 
 
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads exponent floats without a dot (1e9, 7e1, 1.5e9):
+    PyYAML's YAML 1.1 resolver needs a dot and a signed exponent, so it reads
+    those as strings."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
+
+
+def _refuse_duplicates(node, path, where=""):
+    """ConfigError for a mapping key given twice (YAML would keep the last silently)."""
+    if isinstance(node, yaml.SequenceNode):
+        for k, item in enumerate(node.value):
+            _refuse_duplicates(item, path, f"{where}[{k}]")
+    if not isinstance(node, yaml.MappingNode):
+        return
+    seen = {}
+    for key_node, value_node in node.value:
+        key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
+        line = key_node.start_mark.line + 1
+        if key is not None:
+            if key in seen:
+                raise ConfigError(f"{path}: {_join(where, key)}: key given twice, on lines "
+                                  f"{seen[key]} and {line}; keep one")
+            seen[key] = line
+        _refuse_duplicates(value_node, path, _join(where, key))
+
+
 def load_yaml(path):
-    """Read a YAML mapping, with clear errors for a missing or malformed file."""
+    """Read a YAML mapping, with clear errors for a missing or malformed file and a
+    key given twice."""
     try:
         with open(path) as fh:
-            data = yaml.safe_load(fh)
+            loader = _Loader(fh)
+            try:
+                node = loader.get_single_node()
+                if node is not None:
+                    _refuse_duplicates(node, path)
+                data = loader.construct_document(node) if node is not None else None
+            finally:
+                loader.dispose()
     except FileNotFoundError:
         raise ConfigError(f"config file not found: {path}") from None
     except yaml.YAMLError as exc:
@@ -267,9 +308,74 @@ class GeometryConfig:
             eccentric_offset=self.eccentric_offset)
 
     def validate(self, where):
+        """Refuse a chamber the construction cannot build or that is degenerate, naming
+        the key and the range the other values allow (geometry.py, docs/geometry.md)."""
+        key = lambda name: _join(where, name)
         if not self.css_mm < self.feed_opening_mm:
-            raise ConfigError(f"{_join(where, 'css_mm')} = {self.css_mm} mm is out of range: "
+            raise ConfigError(f"{key('css_mm')} = {self.css_mm} mm is out of range: "
                               f"allowed (0, feed_opening_mm = {self.feed_opening_mm}) mm")
+        D = math.degrees
+        a, b, g = (math.radians(v) for v in (self.cone_angle_deg, self.bite_angle_deg,
+                                             self.eccentric_angle_deg))
+        R = self.mantle_bottom_diameter_mm / 2
+        gap = self.feed_opening_mm - self.css_mm
+        # a tilted mantle is what crushes: gamma = 0 never opens the chamber (OSS = CSS);
+        # the open side's narrowest gap is the top of the parallel zone only while
+        # beta > 2 gamma (above, OSS = CSS again), and the closed-side generator must rise
+        # inwards (gamma < alpha)
+        g_max = min(D(b) / 2, self.cone_angle_deg)
+        if not 0 < g < math.radians(g_max):
+            raise ConfigError(
+                f"{key('eccentric_angle_deg')} = {self.eccentric_angle_deg} deg is out of range: "
+                f"allowed (0, {g_max:.4g}) deg for this geometry (0: no gyration, the chamber "
+                f"never opens; the bound is min(bite_angle_deg / 2, cone_angle_deg))")
+        # the frustum (F - CSS) / sin(beta) must end below the cone apex, and the upper
+        # concave must rise inwards from the parallel zone to the feed opening
+        b_lo = D(math.asin(min(1.0, gap * math.cos(a) / R)))
+        b_hi = 90.0 - self.cone_angle_deg + self.eccentric_angle_deg
+        if not b_lo < b_hi:
+            raise ConfigError(
+                f"{key('bite_angle_deg')}: no bite angle fits feed_opening_mm - css_mm = "
+                f"{gap:g} mm on a mantle of mantle_bottom_diameter_mm = "
+                f"{self.mantle_bottom_diameter_mm} mm at cone_angle_deg = {self.cone_angle_deg}")
+        if not b_lo < self.bite_angle_deg < b_hi:
+            raise ConfigError(
+                f"{key('bite_angle_deg')} = {self.bite_angle_deg} deg is out of range: allowed "
+                f"({b_lo:.4g}, {b_hi:.4g}) deg for this geometry (below: the mantle frustum "
+                f"passes the cone apex; above: the upper concave no longer rises inwards, "
+                f"90 - cone_angle_deg + eccentric_angle_deg)")
+        # the concave top (its radius R_top_c, the feed bin's) must stay off the axis
+        p = self.params()
+        e = p.e / 1e-3
+        r_bot_c = e + R * math.cos(g) + self.css_mm * math.sin(a - g)
+        dl_max = (r_bot_c - gap / math.sin(b) * math.cos(a - g + b)) / math.cos(a - g)
+        if not self.parallel_length_mm < dl_max:
+            raise ConfigError(
+                f"{key('parallel_length_mm')} = {self.parallel_length_mm} mm is out of range: "
+                f"allowed (0, {max(dl_max, 0):.4g}) mm for this geometry (longer, the concave "
+                f"reaches the crusher axis)")
+        from . import geometry
+        try:
+            geo = _built_geometry(p)
+        except (ValueError, RuntimeError) as exc:
+            raise ConfigError(f"{where or 'geometry'}: this chamber cannot be built: {exc}") \
+                from None
+        if geometry.concave_crosses_mantle(geo):
+            raise ConfigError(f"{where or 'geometry'}: the concave crosses the mantle during "
+                              f"a revolution; change cone_angle_deg, bite_angle_deg or "
+                              f"eccentric_angle_deg")
+        if not geo.oss_measured > geo.css_measured + 1e-6:
+            raise ConfigError(
+                f"{where or 'geometry'}: the chamber never opens (OSS {geo.oss_measured * 1e3:.3f} "
+                f"mm = CSS): the mantle's tilt swings its lower part into the parallel zone on "
+                f"the open side; increase throw_mm or shorten parallel_length_mm")
+
+
+@functools.lru_cache(maxsize=64)
+def _built_geometry(params):
+    """geometry.build_geometry, once per parameter set in a process (about 0.3 s each)."""
+    from . import geometry
+    return geometry.build_geometry(params)
 
 
 @dataclass(frozen=True)
@@ -356,6 +462,51 @@ class CrusherConfig:
     settle: CrusherSettleConfig = field(default_factory=CrusherSettleConfig)
     stop: CrusherStopConfig = field(default_factory=CrusherStopConfig)
     output: CrusherOutputConfig = field(default_factory=CrusherOutputConfig)
+
+    def validate(self, where):
+        """The feed must enter the feed opening and fit in the geometry's feed bin."""
+        from . import feed
+        f = self.feed
+        geo = _built_geometry(self.geometry.params())
+        key = lambda name: _join(where, f"feed.{name}")
+        opening = geo.feed_gap_measured * 1e3
+        fit = min(opening, 2e3 * geo.bin_radius, 1e3 * geo.bin_height - 2.0)
+        if not f.d_max_mm < fit:
+            raise ConfigError(
+                f"{key('d_max_mm')} = {f.d_max_mm} mm is out of range: allowed (0, {fit:.4g}) mm, "
+                f"balls no larger than the feed opening (geometry.feed_opening_mm = "
+                f"{self.geometry.feed_opening_mm} mm) and the feed bin (radius "
+                f"{geo.bin_radius * 1e3:.1f} mm, height {geo.bin_height * 1e3:.0f} mm, {BIN_KEYS})")
+        # random placement stalls long before a third of the bin is solid
+        dmin, dmax = f.d_min_mm * 1e-3, f.d_max_mm * 1e-3
+        mean_d3 = (dmax ** 4 - dmin ** 4) / (4 * (dmax - dmin)) if dmax > dmin else dmin ** 3
+        ball = math.pi / 6 * mean_d3
+        room = math.pi * geo.bin_radius ** 2 * (geo.bin_height - 0.002)
+        most = int(FEED_FILL_LIMIT * room / ball)
+        refuse = ConfigError(
+            f"{key('n')} = {f.n} balls of feed.d_min_mm - d_max_mm = {f.d_min_mm} - "
+            f"{f.d_max_mm} mm cannot be placed in the feed bin of this geometry (radius "
+            f"{geo.bin_radius * 1e3:.1f} mm, height {geo.bin_height * 1e3:.0f} mm, {BIN_KEYS}): "
+            f"allowed about [1, {most}] balls of that size")
+        if f.n > most:
+            raise refuse
+        try:
+            _placed_feed(f.n, dmin, dmax, f.seed, self.geometry.params())
+        except feed.PlacementError:
+            raise refuse from None
+
+
+#: what sets the feed bin: its radius is the concave top's (R_top_c)
+BIN_KEYS = ("set by geometry.feed_opening_mm, css_mm, throw_mm, bite_angle_deg, cone_angle_deg, "
+            "eccentric_angle_deg, parallel_length_mm, mantle_bottom_diameter_mm")
+#: solid fraction of the feed bin beyond which random placement is refused outright
+FEED_FILL_LIMIT = 0.35
+
+
+@functools.lru_cache(maxsize=64)
+def _placed_feed(n, d_min, d_max, seed, params):
+    from . import feed
+    return feed.crusher_feed(n, d_min, d_max, seed, _built_geometry(params))
 
 
 SCENES = {"settle": SettleConfig, "crusher": CrusherConfig}

@@ -70,12 +70,8 @@ def build(conf: cfg.CrusherConfig):
                                             phase=motion["phase"], t_start=math.inf)
         wall_list.append(walls.Revolution(kn=c.wall_stiffness, friction=c.wall_friction, **kw))
 
-    rng = np.random.default_rng(conf.feed.seed)
-    d = feed.uniform_diameters(conf.feed.n, conf.feed.d_min_mm * 1e-3, conf.feed.d_max_mm * 1e-3,
-                               rng)
-    z0 = geo.z_top + 0.002
-    x = feed.place_in_cylinder(d, (0.0, 0.0), geo.bin_radius, z0, geo.z_top + geo.bin_height,
-                               rng, gap=0.05 * d.min())
+    d, x = feed.crusher_feed(conf.feed.n, conf.feed.d_min_mm * 1e-3, conf.feed.d_max_mm * 1e-3,
+                             conf.feed.seed, geo)
     # Discharge: below the concave's bottom rim balls still travel outwards down the
     # 45-degree mantle and fly on; the domain reaches well past the rim so that they
     # cross the exit plane inside it. The one-sided walls, the bin's lid and the
@@ -225,8 +221,10 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
                 break
             if sim.time >= t_end - 1e-12:
                 break
-    except SimulationError as exc:
-        # keep what the run produced up to the failure (the tables say so), then raise
+    except (SimulationError, ValueError) as exc:
+        # keep what the run produced up to the failure (the tables say so), then raise;
+        # ValueError: Simulation refuses a fixed numerics.dt above the stability limit
+        # of the fragments a breakage made
         failure = exc
         stop = f"error: {exc}"
         collect()

@@ -67,3 +67,14 @@ def _place(diameters, draw, rng, gap, max_tries, what):
             raise PlacementError(f"could not place ball {idx} (d = {d[idx] * 1e3:.2f} mm) in the "
                                  f"{what} after {max_tries} attempts: the region is too crowded")
     return pos
+
+
+def crusher_feed(n, d_min, d_max, seed, geo):
+    """The crusher's feed: n diameters uniform in [d_min, d_max] (m) and centres in the
+    feed bin of geometry ``geo`` (from 2 mm above the concave top to the bin top),
+    seeded. Raises PlacementError when they do not fit."""
+    rng = np.random.default_rng(seed)
+    d = uniform_diameters(n, d_min, d_max, rng)
+    x = place_in_cylinder(d, (0.0, 0.0), geo.bin_radius, geo.z_top + 0.002,
+                          geo.z_top + geo.bin_height, rng, gap=0.05 * d.min())
+    return d, x

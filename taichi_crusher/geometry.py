@@ -586,6 +586,29 @@ def measure_gap(geometry, n_angles=720):
     return css, oss
 
 
+def concave_crosses_mantle(geometry, n_angles=360):
+    """True when a concave point lies inside the mantle solid at some phase of a revolution.
+
+    The gap measurement takes unsigned distances, so it cannot tell a concave that
+    passes through the mantle from one at the same distance outside it; this checks
+    the side: each sampled concave point, in the mantle frame (rho, zeta) at n_angles
+    phases, against the solid 0 < zeta < profile height at rho (bottom disc to apex).
+    """
+    model = _GapModel(geometry.mantle_profile, geometry.gamma, geometry.h, geometry.pivot,
+                      geometry.concave_profile)
+    upper = np.array([[geometry.params.R_bot_m, 0.0], *geometry.mantle_frustum[1:],
+                      *geometry.mantle_cap[1:]])[::-1]            # rho increasing
+    phis = 2.0 * math.pi * np.arange(int(n_angles)) / int(n_angles)
+    Q = _frames(geometry.gamma, phis)
+    sg, cg = math.sin(geometry.gamma), math.cos(geometry.gamma)
+    a = np.stack([sg * np.cos(phis), sg * np.sin(phis), np.full_like(phis, cg)], -1)
+    C = geometry.pivot - geometry.h * a
+    q = np.einsum("nmj,nji->nmi", model.x_samples[None, :, :] - C[:, None, :], Q)
+    rho, zeta = np.hypot(q[..., 0], q[..., 1]), q[..., 2]
+    top = np.interp(rho, upper[:, 0], upper[:, 1], right=-np.inf)
+    return bool(np.any((zeta > 0) & (zeta < top)))
+
+
 def gap_profile(geometry, n_angles=360):
     """(psi, g) arrays: the plane-minimum gap g (m) versus the angle psi (rad) from the closed side."""
     model = _GapModel(geometry.mantle_profile, geometry.gamma, geometry.h, geometry.pivot,
@@ -935,7 +958,7 @@ def format_table2(d):
 
 __all__ = [
     "CrusherParams", "CrusherGeometry", "WallProfile", "build_geometry", "measure_gap",
-    "gap_profile", "expected_oss_minus_css", "mantle_pose", "mantle_material_point",
+    "gap_profile", "concave_crosses_mantle", "expected_oss_minus_css", "mantle_pose", "mantle_material_point",
     "mantle_point_velocity", "spin_rate", "feed_bin_height", "revolution_walls", "table2",
     "table2_paper", "format_table2", "MM", "DEG", "SPIN_MODES", "ECCENTRIC_OFFSETS",
 ]

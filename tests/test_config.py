@@ -39,6 +39,27 @@ CRUSHER = [
     ({"stop": {"stall_s": 0}}, "stop.stall_s = 0.0 s is out of range"),
     ({"output": {"sieves_mm": [4, 2]}}, "output.sieves_mm must be a non-empty increasing list"),
     ({"geometry": {"css": 15}}, "geometry.css: unknown key"),
+    # geometries the construction cannot build or that are degenerate: the key and
+    # the range the other values allow
+    ({"geometry": {"bite_angle_deg": 89}}, "geometry.bite_angle_deg = 89.0 deg is out of range: "
+                                           "allowed (10.87, 47) deg"),
+    ({"geometry": {"bite_angle_deg": 8}}, "geometry.bite_angle_deg = 8.0 deg is out of range"),
+    ({"geometry": {"eccentric_angle_deg": 0}}, "geometry.eccentric_angle_deg = 0.0 deg is out of "
+                                               "range: allowed (0, 10) deg"),
+    ({"geometry": {"eccentric_angle_deg": 12}}, "geometry.eccentric_angle_deg = 12.0 deg"),
+    ({"geometry": {"parallel_length_mm": 300}}, "geometry.parallel_length_mm = 300.0 mm is out "
+                                                "of range: allowed (0, 152.5) mm"),
+    ({"geometry": {"mantle_bottom_diameter_mm": 20}}, "geometry.bite_angle_deg: no bite angle "
+                                                      "fits"),
+    ({"geometry": {"throw_mm": 0, "parallel_length_mm": 140}}, "geometry: the chamber never "
+                                                               "opens"),
+    # feeds that cannot enter the feed opening or be placed in the bin
+    ({"feed": {"d_max_mm": 400}}, "feed.d_max_mm = 400.0 mm is out of range: allowed (0, 55) mm"),
+    ({"feed": {"n": 1000}}, "feed.n = 1000 balls of feed.d_min_mm - d_max_mm = 14.0 - 28.0 mm "
+                            "cannot be placed in the feed bin"),
+    ({"feed": {"n": 200, "d_min_mm": 50, "d_max_mm": 54}}, "allowed about [1, 2"),
+    ({"geometry": {"cone_angle_deg": 10}}, "feed.d_max_mm = 28.0 mm is out of range: allowed "
+                                           "(0, 7.44) mm"),
 ]
 
 
@@ -81,3 +102,47 @@ def _write(tmp_path, data):
     path = tmp_path / "c.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
+
+
+def test_a_key_given_twice_is_refused_with_both_lines(tmp_path, capsys):
+    path = tmp_path / "twice.yaml"
+    path.write_text("scene: crusher\ngeometry:\n  css_mm: 12\n  throw_mm: 4\n  css_mm: 18\n"
+                    "feed: {n: 20}\n")
+    with pytest.raises(cfg.ConfigError, match=r"geometry.css_mm: key given twice, on lines 3 "
+                                              r"and 5"):
+        cfg.load_run_config(path)
+    path.write_text("feed: {n: 20}\nstop: {time_s: 1}\nfeed: {n: 30}\n")
+    out = tmp_path / "out"
+    assert cli.main(["run", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and "feed: key given twice, on lines 1 and 3" in err
+    assert not out.exists()
+
+
+def test_exponent_floats_without_a_dot_are_numbers(tmp_path):
+    """YAML 1.1 (PyYAML) reads 1e9 as a string; the loader reads it as the number."""
+    path = tmp_path / "exp.yaml"
+    path.write_text("scene: crusher\ngeometry: {css_mm: 1.2e1}\nmaterial: {youngs_modulus_gpa: 7e1}\n"
+                    "contact: {wall_stiffness: 1e13, friction: 37E-2}\nnumerics: {dt: 2e-7}\n")
+    conf = cfg.load_run_config(path)
+    assert conf.geometry.css_mm == 12.0 and conf.material.youngs_modulus_gpa == 70.0
+    assert conf.contact.wall_stiffness == 1e13 and conf.contact.friction == 0.37
+    assert conf.numerics.dt == 2e-7
+    path.write_text("geometry: {css_mm: 1e9}\n")
+    with pytest.raises(cfg.ConfigError, match=r"geometry.css_mm = 1000000000.0 mm is out of "
+                                              r"range"):
+        cfg.load_run_config(path)
+    path.write_text("scene: crusher\nfeed: {n: 1e1}\n")         # a float where an int goes
+    with pytest.raises(cfg.ConfigError, match="feed.n: expected an integer, got float 10.0"):
+        cfg.load_run_config(path)
+
+
+def test_a_sweep_case_with_a_geometry_that_cannot_be_built_is_refused(tmp_path):
+    from taichi_crusher import sweep
+    base = tmp_path / "base.yaml"
+    base.write_text("scene: crusher\nfeed: {n: 20}\n")
+    sw = tmp_path / "sw.yaml"
+    sw.write_text("base: base.yaml\naxes: {geometry.bite_angle_deg: [20, 60]}\n")
+    with pytest.raises(cfg.ConfigError, match=r"case 1 \(geometry.bite_angle_deg=60\): "
+                                              r"geometry.bite_angle_deg = 60.0 deg is out of range"):
+        sweep.Sweep(sw)

@@ -230,6 +230,8 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
         collect()
         if settled_at is None:            # failed while settling on wall 2
             settled_at = sim.time
+        if not rows:                      # one row at the failure: the table has its columns
+            record()
 
     b = sim.balls()
     retained = pd.DataFrame(dict(id=b["ident"], diameter_mm=2e3 * b["radius"], mass_kg=b["mass"],

@@ -193,3 +193,32 @@ def test_weakest_rock_runs_to_completion(tmp_path):
     assert abs(s["mass_balance_error"]) <= 1e-12
     prod = pd.read_csv(tmp_path / "product.csv")
     assert prod["diameter_mm"].max() < s["oss_measured_mm"] + 0.5     # + elastic overlap
+
+
+def test_fixed_dt_too_large_after_a_breakage_ends_as_a_failed_run(tmp_path, capsys):
+    """A fixed numerics.dt stable for the feed (0.9 of the smallest feed ball's
+    sqrt(m/k)) but not for its fragments: very weak balls break as they land on
+    wall 2, the run stops there like any failed run: exit 1, one 'error:' line,
+    and every table written with the stop reason."""
+    import yaml
+    from taichi_crusher import cli
+    E, rho, r_min = 0.1e9, 2650.0, 0.003
+    dt = 0.9 * math.sqrt(rho * math.pi * r_min ** 2 / (3 * E))      # sqrt(m / (4 r E))
+    data = {"scene": "crusher", "material": {"youngs_modulus_gpa": 0.1},
+            "feed": {"n": 3, "d_min_mm": 6, "d_max_mm": 8},
+            "breakage": {"enabled": True, "sigma0_ref_mpa": 0.01},
+            "numerics": {"dt": dt}, "settle": {"max_time_s": 0.3},
+            "stop": {"time_s": 0.1}, "output": {"every_s": 0.05}}
+    path = tmp_path / "dt.yaml"
+    path.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    assert cli.main(["run", str(path), "--out", str(out), "--quiet"]) == 1
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("error: ")]
+    assert len(err) == 1 and "numerics.dt" in err[0] and "exceeds the stability limit" in err[0]
+    s = pd.read_csv(out / "summary.csv").iloc[0]
+    assert s["stop_reason"].startswith("error: numerics.dt")
+    assert s["breakage_events"] >= 1
+    assert abs(s["mass_balance_error"]) <= 1e-12
+    for name in ("product.csv", "psd.csv", "timeseries.csv", "retained.csv", "events.csv",
+                 "config_resolved.yaml"):
+        assert (out / name).exists()

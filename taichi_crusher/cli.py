@@ -24,7 +24,8 @@ def _run(args):
     scene = {"settle": settle, "crusher": crusher}[conf.scene]
     out = args.out or f"out/{conf.scene}"
     try:
-        summary = scene.run(conf, out, progress=(lambda s: None) if args.quiet else print)
+        summary = scene.run(conf, out, progress=print if args.verbose else (lambda s: None),
+                            bar=not (args.quiet or args.verbose))
     except (SimulationError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
@@ -105,7 +106,9 @@ def parser():
                        description="Run one simulation from a YAML config and write CSV tables.")
     r.add_argument("config", help="YAML run config (see configs/)")
     r.add_argument("--out", help="output folder (default out/<scene>)")
-    r.add_argument("--quiet", action="store_true", help="no progress lines")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--verbose", action="store_true",
+                   help="a line per output interval instead of the progress bar")
     r.set_defaults(func=_run)
     s = sub.add_parser("sweep", help="run a sweep of cases (CSS, speed, any key) into tables",
                        description="Run every case of a sweep file (a base config, axes of "

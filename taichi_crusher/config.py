@@ -409,8 +409,16 @@ class CrusherOutputConfig:
     every_s: float = spec(0.01, "s", lo=0, lo_open=True, doc="time between time-series rows")
     sieves_mm: typing.Tuple[float, ...] = spec(SQRT2_SIEVES_MM, "mm", lo=0, lo_open=True,
                                                doc="sieve series for the PSD (increasing)")
+    snapshot_every_s: typing.Optional[float] = spec(
+        None, "s", lo=0, lo_open=True,
+        doc="ParaView snapshots (balls, walls; snapshots.pvd) every this much simulated "
+            "time, at least every_s; null: none")
 
     def validate(self, where):
+        if self.snapshot_every_s is not None and self.snapshot_every_s < self.every_s:
+            raise ConfigError(f"{_join(where, 'snapshot_every_s')} = {self.snapshot_every_s} s is "
+                              f"out of range: allowed [every_s = {self.every_s}, inf) s, or null "
+                              f"(no snapshots)")
         if list(self.sieves_mm) != sorted(set(self.sieves_mm)) or not self.sieves_mm:
             raise ConfigError(f"{_join(where, 'sieves_mm')} must be a non-empty increasing list")
 

@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 
 from . import config as cfg
-from . import breakage, feed, geometry, io, runtime, walls
+from . import breakage, feed, geometry, io, runtime, snapshot, walls
 from .engine import FORCE_CRITERION, NO_BREAKAGE, Q_CRITERION
 from .simulation import Contact, Material, Simulation, SimulationError
 
@@ -146,14 +146,26 @@ def percentile_size(sieves, pct, target):
     return float(np.exp(logs[k - 1] + u * (logs[k] - logs[k - 1])))
 
 
-def run(conf: cfg.CrusherConfig, out_dir, progress=print):
-    """Run the procedure above; writes the output files and returns the summary row."""
+def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
+    """Run the procedure above; writes the output files and returns the summary row.
+
+    progress: called with a line per output interval; bar: show one progress bar over
+    simulated time (progress.RunBar). ``output.snapshot_every_s`` writes ParaView
+    snapshots (snapshot.Snapshots)."""
     started = wallclock.time()
     cpu_started = wallclock.process_time()
     sim, geo, d, breaker = build(conf)
     feed_mass = float(np.sum(sim.balls()["mass"]))
     sim.prime()
     mantle = sim.wall_index("mantle")
+    snaps = None
+    if conf.output.snapshot_every_s is not None:
+        snaps = snapshot.Snapshots(out_dir, conf.output.snapshot_every_s)
+        snaps.take(sim)
+    meter = None
+    if bar:
+        from .progress import RunBar
+        meter = RunBar(conf.settle.max_time_s + conf.stop.time_s)
 
     recorded = set()
     product = []
@@ -195,6 +207,11 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
         g0 = sim.energy()["gravity"]
         while sim.time < conf.settle.max_time_s:
             sim.run(duration=min(0.02, conf.settle.max_time_s - sim.time), on_breakage=breaker)
+            if snaps:
+                snaps.take(sim)
+            if meter:
+                meter.update(sim.time, f"settling on wall 2, "
+                                       f"{len(breaker.events) if breaker else 0} breakage events")
             e = sim.energy()
             released = g0 - e["gravity"]
             moving = e["kinetic"] + e["rotational"]
@@ -207,10 +224,17 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
         sim.engine.walls.set_gyration(mantle, t_start=settled_at)
         record()
         t_end = settled_at + conf.stop.time_s
+        if meter:
+            meter.set_total(t_end)
         while True:
             sim.run(duration=min(conf.output.every_s, t_end - sim.time), on_breakage=breaker)
             left = record()
             events = len(breaker.events) if breaker else 0
+            if snaps:
+                snaps.take(sim)
+            if meter:
+                meter.update(sim.time, f"crushing, {events} breakage events, {len(product)} "
+                                       f"balls exited, {left} in the chamber")
             progress(f"t = {sim.time:.3f} s  exited {len(product)} balls  in chamber {left}  "
                      f"breakage events {events}")
             if left == 0:
@@ -233,6 +257,10 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
         if not rows:                      # one row at the failure: the table has its columns
             record()
 
+    if snaps:
+        snaps.take(sim, force=True)       # the final state
+    if meter:
+        meter.close()
     b = sim.balls()
     retained = pd.DataFrame(dict(id=b["ident"], diameter_mm=2e3 * b["radius"], mass_kg=b["mass"],
                                  generation=b["generation"], x_m=b["x"][:, 0], y_m=b["x"][:, 1],

@@ -40,8 +40,11 @@ def build(conf: cfg.SettleConfig):
     return sim
 
 
-def run(conf: cfg.SettleConfig, out_dir, progress=print):
-    """Run the scene; returns a dict summary. Files go to ``out_dir``."""
+def run(conf: cfg.SettleConfig, out_dir, progress=print, bar=False):
+    """Run the scene; returns a dict summary. Files go to ``out_dir``.
+
+    progress: called with a line per output interval; bar: one progress bar over
+    simulated time (progress.RunBar)."""
     started = wallclock.time()
     sim = build(conf)
     sim.prime()
@@ -63,14 +66,23 @@ def run(conf: cfg.SettleConfig, out_dir, progress=print):
 
     record()
     stopped = "time limit"
+    meter = None
+    if bar:
+        from .progress import RunBar
+        meter = RunBar(conf.stop.time_s, desc="settle")
     while sim.time < conf.stop.time_s - 1e-12:
         sim.run(duration=min(conf.output.every_s, conf.stop.time_s - sim.time))
         e, released = record()
         progress(f"t = {sim.time:.4f} s  kinetic = {e['kinetic']:.3e} J  floor/weight = "
                  f"{rows[-1]['floor_load_n'] / weight:.4f}")
+        if meter:
+            meter.update(sim.time, f"kinetic {e['kinetic']:.2e} J, floor/weight "
+                                   f"{rows[-1]['floor_load_n'] / weight:.3f}")
         if released > 0 and e["kinetic"] + e["rotational"] < conf.stop.kinetic_ratio * released:
             stopped = "at rest"
             break
+    if meter:
+        meter.close()
     table = pd.DataFrame(rows)
     io.write_csv(table, f"{out_dir}/timeseries.csv")
     b = sim.balls()

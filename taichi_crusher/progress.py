@@ -1,0 +1,27 @@
+"""One progress bar over simulated time for a single run (tqdm, on stderr).
+
+The bar runs from t = 0 to the run's planned end (the crusher: settling time +
+stop.time_s, the end moves up once the feed has settled) and shows tqdm's
+elapsed and remaining wall time and the caller's text (the crusher: phase,
+breakage events, balls exited and in the chamber).
+"""
+
+
+class RunBar:
+    def __init__(self, total_s, desc="run"):
+        from tqdm import tqdm
+        self.bar = tqdm(total=float(total_s), desc=desc, unit="s", dynamic_ncols=True,
+                        bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.3f}/{total:.3f} s "
+                                   "[{elapsed}<{remaining}{postfix}]")
+
+    def set_total(self, total_s):
+        self.bar.total = float(total_s)
+        self.bar.refresh()
+
+    def update(self, t, text):
+        """Advance to simulated time t (s); ``text`` after the bar (phase, counts)."""
+        self.bar.set_postfix_str(text, refresh=False)
+        self.bar.update(max(0.0, min(t, self.bar.total) - self.bar.n))
+
+    def close(self):
+        self.bar.close()

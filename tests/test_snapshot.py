@@ -1,0 +1,119 @@
+"""ParaView snapshots: written with meshio, read back with meshio, checked against the engine."""
+import math
+
+import meshio
+import numpy as np
+import pandas as pd
+import pytest
+
+from taichi_crusher import config as cfg
+from taichi_crusher import crusher, geometry, snapshot
+
+
+def small_config(**sections):
+    """Three (or n) small soft balls with breakage on: one compiled scene shape for all."""
+    base = {"scene": "crusher", "material": {"youngs_modulus_gpa": 0.1},
+            "feed": {"n": 3, "d_min_mm": 6, "d_max_mm": 8},
+            "settle": {"max_time_s": 0.05}, "stop": {"time_s": 0.1},
+            "output": {"every_s": 0.05}}
+    for key, value in sections.items():
+        base[key] = {**base.get(key, {}), **value}
+    return cfg.build(cfg.CrusherConfig, base)
+
+
+def test_snapshot_fields_and_mantle_pose_are_the_engines(tmp_path):
+    """One ball pressed onto wall 2 by a known overlap: the balls file holds its
+    position, velocity, spin, id, generation, diameter, strength and q with
+    q = sqrt(2)/3 |arm| F / V for a single contact force F = K overlap; after the
+    mantle has gyrated for a while the mantle surface lies on its profile in the
+    engine's frame at that time, whose axis and origin are geometry.mantle_pose."""
+    conf = small_config(feed={"n": 1})
+    sim, geo, _, _ = crusher.build(conf)
+    data = sim.engine.p.to_numpy(sim.n)
+    r = float(data["radius"][0])
+    overlap = 1e-5
+    data["x"][0] = (0.05, 0.0, geo.z_top + r - overlap)
+    sim.engine.p.from_numpy(data)
+    k = sim.wall_index("mantle")
+    sim.engine.walls.set_gyration(k, t_start=0.0)
+    sim.prime()
+    snaps = snapshot.Snapshots(tmp_path, 0.05)
+    assert snaps.take(sim)
+
+    balls = meshio.read(tmp_path / "snapshots" / "balls_0000.vtu")
+    b = sim.balls()
+    np.testing.assert_allclose(balls.points, b["x"], rtol=0, atol=0)
+    pd_ = balls.point_data
+    assert sorted(pd_) == ["diameter_m", "generation", "id", "q_over_strength", "q_pa",
+                           "spin_rad_s", "strength_pa", "velocity_m_s"]
+    assert balls.cells_dict["vertex"].shape == (1, 1)
+    assert pd_["diameter_m"][0] == 2 * r and pd_["id"][0] == 0 and pd_["generation"][0] == 0
+    assert pd_["strength_pa"][0] == b["strength"][0] > 0
+    K = 1.0 / (1.0 / (4 * r * 0.1e9) + 1.0 / conf.contact.wall_stiffness)
+    arm = r - overlap / 2                      # the contact point is mid-overlap
+    q = math.sqrt(2) / 3 * arm * K * overlap / (4 / 3 * math.pi * r ** 3)
+    assert pd_["q_pa"][0] == pytest.approx(q, rel=1e-9)
+    assert pd_["q_over_strength"][0] == pytest.approx(q / b["strength"][0], rel=1e-9)
+
+    sim.run(duration=0.03)
+    t = sim.time
+    assert snaps.take(sim, force=True)
+    b = sim.balls()
+    balls = meshio.read(tmp_path / "snapshots" / "balls_0001.vtu")
+    np.testing.assert_allclose(balls.point_data["velocity_m_s"], b["v"], rtol=0, atol=0)
+    np.testing.assert_allclose(balls.point_data["spin_rad_s"], b["w"], rtol=0, atol=0)
+    assert np.linalg.norm(b["v"]) > 0
+
+    w_spin = float(sim.engine.walls.gyration[k][3])
+    poses = []
+    for frame_no, time in ((0, 0.0), (1, t)):
+        mesh = meshio.read(tmp_path / "snapshots" / f"mantle_{frame_no:04d}.vtu")
+        s = sim.engine.wall_kinematics(k, time, [0.0, 0.0, 0.0]).to_numpy()
+        origin, frame = s[:3], s[3:12].reshape(3, 3)
+        np.testing.assert_allclose(frame, geo.mantle_frame(time, 300 * crusher.RPM, w_spin),
+                                   atol=1e-12)
+        c, a = geo.mantle_pose(time, 300 * crusher.RPM)
+        np.testing.assert_allclose(origin, c, atol=1e-12)
+        np.testing.assert_allclose(frame[:, 2], a, atol=1e-12)
+        local = (mesh.points - origin) @ frame
+        dist = geometry._polyline_distance(np.hypot(local[:, 0], local[:, 1]), local[:, 2],
+                                           geo.mantle_profile)
+        assert dist.max() < 1e-12
+        assert len(mesh.points) == len(geo.mantle_profile) * snapshot.AROUND
+        assert len(mesh.cells_dict["triangle"]) > 0
+        poses.append(mesh.points)
+    assert np.abs(poses[1] - poses[0]).max() > 1e-3       # the mantle moved (and spun)
+    names = {name for _, name, _ in snapshot.read_pvd(tmp_path / "snapshots.pvd")}
+    assert names == {"balls", "mantle", "concave", "housing", "wall2"}
+
+
+def test_a_run_writes_a_time_series_that_opens_frame_by_frame(tmp_path):
+    """output.snapshot_every_s: snapshots.pvd lists a frame per interval in time
+    order; every file reads back; wall 2 is there until the feed has settled and
+    gone after; the last frame's balls are the retained table's."""
+    conf = small_config(output={"snapshot_every_s": 0.05})
+    s = crusher.run(conf, tmp_path, progress=lambda m: None)
+    entries = snapshot.read_pvd(tmp_path / "snapshots.pvd")
+    times = sorted({t for t, _, _ in entries})
+    assert times == pytest.approx([0.0, 0.05, 0.1, 0.15], abs=1e-4)
+    for t, name, path in entries:
+        mesh = meshio.read(path)
+        assert len(mesh.points) > 0
+    walls2 = [t for t, name, _ in entries if name == "wall2"]
+    assert walls2 and max(walls2) <= s["settled_at_s"] + 1e-12
+    assert all(any(n == "mantle" and tt == t for tt, n, _ in entries) for t in times)
+    last = [p for t, n, p in entries if n == "balls" and t == max(times)][0]
+    balls = meshio.read(last)
+    retained = pd.read_csv(tmp_path / "retained.csv").sort_values("id")
+    order = np.argsort(balls.point_data["id"])
+    np.testing.assert_array_equal(balls.point_data["id"][order], retained["id"])
+    np.testing.assert_allclose(balls.points[order], retained[["x_m", "y_m", "z_m"]], rtol=1e-12)
+    np.testing.assert_allclose(balls.point_data["diameter_m"][order] * 1e3,
+                               retained["diameter_mm"], rtol=1e-12)
+
+
+def test_snapshots_are_off_by_default_and_refused_below_the_output_interval(tmp_path):
+    assert small_config().output.snapshot_every_s is None
+    with pytest.raises(cfg.ConfigError, match=r"output.snapshot_every_s = 0.01 s is out of "
+                                              r"range: allowed \[every_s = 0.05, inf\) s"):
+        small_config(output={"snapshot_every_s": 0.01})

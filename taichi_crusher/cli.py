@@ -83,12 +83,25 @@ def _geometry(args):
                   eccentric_angle_deg=args.eccentric_angle, parallel_length_mm=args.parallel_length,
                   mantle_bottom_diameter_mm=args.mantle_bottom_diameter,
                   eccentric_offset=args.eccentric_offset)
+    if args.plot:
+        folder = os.path.dirname(os.path.abspath(args.plot))
+        ext = os.path.splitext(args.plot)[1].lower()
+        if ext not in (".png", ".pdf", ".svg"):
+            print(f"error: --plot {args.plot}: give a .png, .pdf or .svg file", file=sys.stderr)
+            return 2
+        if not os.path.isdir(folder):
+            print(f"error: --plot {args.plot}: no folder {folder}", file=sys.stderr)
+            return 2
     try:
         geo = geometry.build_geometry(cfg.build(cfg.GeometryConfig, values, "geometry").params())
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(geometry.format_table2(geometry.table2(geo)))
+    if args.plot:
+        from . import plot
+        plot.plot_chamber(geo, args.plot)
+        print(f"wrote {args.plot}")
     return 0
 
 
@@ -136,6 +149,9 @@ def parser():
                           ("parallel-length", 50.0), ("mantle-bottom-diameter", 300.0)):
         g.add_argument(f"--{name}", type=float, default=default, help=f"default {default}")
     g.add_argument("--eccentric-offset", choices=("s", "s/2"), default="s")
+    g.add_argument("--plot", metavar="FILE.png",
+                   help="also draw the chamber cross-section at the closed and open side "
+                        "(CSS, OSS, feed opening, parallel zone, nip angle marked)")
     g.set_defaults(func=_geometry)
     c = sub.add_parser("calibrate", help="fit Weibull strengths to compression tests",
                        description="Weibull calibration from diametrical compression tests.")

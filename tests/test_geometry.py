@@ -206,3 +206,31 @@ def test_unbuildable_geometry_is_rejected():
         build_geometry(CrusherParams.from_mm_deg(cone_angle=10.0, eccentric_angle=12.0))
     with pytest.raises(ValueError, match="cap_angle"):
         build_geometry(CrusherParams.from_mm_deg(), cap_angle=95 * DEG)
+
+
+@pytest.mark.parametrize("css", [12.0, 18.0])
+def test_chamber_cross_section_shows_the_measured_gaps(css, tmp_path, capsys):
+    """The figure's section (the plane through the axis and the closed side, at the
+    closed instant) holds the measured gaps: concave bottom to the mantle = CSS,
+    top of the parallel zone on the open side = OSS, concave top = feed opening.
+    `taichi-crusher geometry --plot` writes it; a bad file name or geometry writes nothing."""
+    from taichi_crusher import cli, plot
+    g = build_geometry(CrusherParams.from_mm_deg(css=css), n_angles=360)
+    sec = plot.chamber_sections(g)
+    B, M, T = g.concave_profile * 1e3
+
+    def gap(point, mantle):
+        return float(np.linalg.norm(plot._closest_on_polyline(point, mantle) - point))
+
+    assert gap(B, sec["closed_mantle"]) == pytest.approx(g.css_measured * 1e3, abs=1e-9)
+    assert gap(np.array([-M[0], M[1]]), sec["open_mantle"]) == pytest.approx(
+        g.oss_measured * 1e3, abs=1e-6)
+    assert gap(T, sec["closed_mantle"]) == pytest.approx(g.feed_gap_measured * 1e3, abs=1e-9)
+    path = tmp_path / "chamber.png"
+    assert cli.main(["geometry", "--css", str(css), "--plot", str(path)]) == 0
+    assert path.stat().st_size > 10_000 and f"wrote {path}" in capsys.readouterr().out
+    bad = tmp_path / "bad.png"
+    assert cli.main(["geometry", "--eccentric-angle", "0", "--plot", str(bad)]) == 2
+    assert cli.main(["geometry", "--plot", str(tmp_path / "chamber.txt")]) == 2
+    assert "error: geometry.eccentric_angle_deg" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["chamber.png"]

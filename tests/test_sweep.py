@@ -68,8 +68,19 @@ def test_sweep_writes_every_table_with_the_documented_columns(reference):
     assert "seed: 3" in conf and "css_mm: 16" in conf
     from taichi_crusher import plot
     paths = plot.plot_sweep(reference)
-    assert [os.path.basename(p) for p in paths] == ["psd.png", "p50_p80.png"]
+    assert [os.path.basename(p) for p in paths] == ["psd.png", "p50_p80.png", "timeseries.png"]
     assert all(os.path.getsize(p) > 1000 for p in paths)
+    # the time-series figure: a line per case in each panel, the case's own table
+    fig = plot.timeseries_figure(reference, summary, ["geometry.css_mm"])
+    mass, balls, power = fig.axes
+    for k, case in enumerate(summary["case"]):
+        ts = pd.read_csv(os.path.join(reference, "cases", case, "timeseries.csv"))
+        t = ts["time_s"] - summary["settled_at_s"].iloc[k]
+        for ax, col, scale in ((mass, "mass_exited_kg", 1), (balls, "balls_in_chamber", 1),
+                               (power, "mantle_power_w", 1e-3)):
+            line = ax.get_lines()[k]
+            assert list(line.get_xdata()) == list(t)
+            assert list(line.get_ydata()) == list(ts[col] * scale)
 
 
 def test_same_seeds_give_identical_tables(reference, tmp_path):

@@ -258,6 +258,24 @@ class OutputConfig:
     every_s: float = spec(0.01, "s", lo=0, lo_open=True, doc="time between rows of the time series")
 
 
+def _check_dt(conf, where):
+    """A fixed numerics.dt must be stable for the smallest feed ball: the limit
+    Simulation checks, sqrt(m / k) with k = max(kn, ks) = 4 R E max(1, ks/kn), taken at
+    feed.d_min_mm (every feed ball is at least that large)."""
+    dt = conf.numerics.dt
+    if dt is None:
+        return
+    r = conf.feed.d_min_mm * 1e-3 / 2
+    m = conf.material
+    limit = math.sqrt(m.density * math.pi * r ** 2 /
+                      (3.0 * m.youngs_modulus_gpa * 1e9 * max(1.0, m.stiffness_ratio)))
+    if dt > limit:
+        raise ConfigError(f"{_join(where, 'numerics.dt')} = {dt:.4g} s is out of range: allowed "
+                          f"(0, {limit:.4g}] s, the stability limit sqrt(m/k) of a "
+                          f"feed.d_min_mm = {conf.feed.d_min_mm} mm ball (or null: "
+                          f"dt_safety x that limit)")
+
+
 @dataclass(frozen=True)
 class SettleConfig:
     """A box of balls settling under gravity: the engine's own job (physics.md §1)."""
@@ -278,6 +296,7 @@ class SettleConfig:
         if min(self.box_mm) <= self.feed.d_max_mm:
             raise ConfigError(f"{_join(where, 'box_mm')} = {list(self.box_mm)} must exceed "
                               f"feed.d_max_mm = {self.feed.d_max_mm} in every axis")
+        _check_dt(self, where)
 
 
 @dataclass(frozen=True)
@@ -472,8 +491,10 @@ class CrusherConfig:
     output: CrusherOutputConfig = field(default_factory=CrusherOutputConfig)
 
     def validate(self, where):
-        """The feed must enter the feed opening and fit in the geometry's feed bin."""
+        """A fixed dt must be stable for the feed; the feed must enter the feed opening
+        and fit in the geometry's feed bin."""
         from . import feed
+        _check_dt(self, where)
         f = self.feed
         geo = _built_geometry(self.geometry.params())
         key = lambda name: _join(where, f"feed.{name}")

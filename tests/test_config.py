@@ -19,6 +19,7 @@ BAD = [
     ({"numerics": {"dt_safety": 1.5}}, "numerics.dt_safety = 1.5 is out of range"),
     ({"numerics": {"dt": -1e-7}}, "numerics.dt = -1e-07 s is out of range"),
     ({"numerics": {"arch": "tpu"}}, "numerics.arch = 'tpu'"),
+    ({"numerics": {"dt": 1e-3}}, "numerics.dt = 0.001 s is out of range: allowed (0, "),
     ({"box_mm": [100, 100]}, "box_mm needs three edge lengths"),
     ({"box_mm": [20, 100, 100]}, "must exceed feed.d_max_mm"),
     ({"stop": {"time_s": float("inf")}}, "stop.time_s = inf must be finite"),

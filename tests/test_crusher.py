@@ -222,3 +222,30 @@ def test_fixed_dt_too_large_after_a_breakage_ends_as_a_failed_run(tmp_path, caps
     for name in ("product.csv", "psd.csv", "timeseries.csv", "retained.csv", "events.csv",
                  "config_resolved.yaml"):
         assert (out / name).exists()
+
+
+def test_a_run_shows_one_progress_bar_and_verbose_gives_the_lines(tmp_path, capsys):
+    """`taichi-crusher run`: one progress bar over simulated time on stderr (phase,
+    breakage events, balls exited, time left), no line per output interval;
+    --verbose prints those lines instead; --quiet neither."""
+    import yaml
+    from taichi_crusher import cli
+    data = {"scene": "crusher", "material": {"youngs_modulus_gpa": 0.1},
+            "feed": {"n": 3, "d_min_mm": 6, "d_max_mm": 8},
+            "settle": {"max_time_s": 0.05}, "stop": {"time_s": 0.1},
+            "output": {"every_s": 0.05}}
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump(data))
+    assert cli.main(["run", str(path), "--out", str(tmp_path / "a")]) == 0
+    out, err = capsys.readouterr()
+    frames = err.replace("\r", "\n").splitlines()
+    assert any("100%" in ln and "t = 0.150/0.150 s" in ln and "crushing, 0 breakage events, "
+               "0 balls exited, 3 in the chamber" in ln for ln in frames), err
+    assert "exited 0 balls" not in out
+    assert cli.main(["run", str(path), "--out", str(tmp_path / "b"), "--verbose"]) == 0
+    out, err = capsys.readouterr()
+    assert "t = 0.100 s  exited 0 balls  in chamber 3  breakage events 0" in out
+    assert "100%" not in err
+    assert cli.main(["run", str(path), "--out", str(tmp_path / "c"), "--quiet"]) == 0
+    out, err = capsys.readouterr()
+    assert "exited 0 balls" not in out and "100%" not in err

@@ -6,18 +6,21 @@ leaks a Python traceback to the user.
 Examples are drawn with a fixed seed (derandomize) so CI sees the same cases
 every time; run with --hypothesis-seed=random to explore.
 """
+import contextlib
 import copy
 import dataclasses
+import io
 import os
 import tempfile
 import typing
 
+import numpy as np
 import pandas as pd
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from taichi_crusher import cli, geometry
+from taichi_crusher import cli, feed, geometry
 from taichi_crusher import config as cfg
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -42,6 +45,42 @@ VALUES = st.one_of(
     st.floats(-1e3, 1e3), st.text(max_size=6), st.booleans(), st.none(),
     st.lists(st.integers(-5, 50), max_size=4), st.dictionaries(st.text(max_size=3),
                                                                 st.integers(), max_size=2))
+
+
+def _leaf_fields(cls, prefix=""):
+    hints = typing.get_type_hints(cls)
+    out = {}
+    for f in dataclasses.fields(cls):
+        if dataclasses.is_dataclass(hints[f.name]):
+            out.update(_leaf_fields(hints[f.name], f"{prefix}{f.name}."))
+        else:
+            out[prefix + f.name] = f
+    return out
+
+
+QUICK_CONF = cfg.to_dict(cfg.build(cfg.CrusherConfig, QUICK))
+
+
+def near(key):
+    """Plausible values of a key: its choices, or its quick-config value times 0 to 4
+    (the edges of the geometry, the feed and the numerics, where a config is
+    close to being refused)."""
+    node = QUICK_CONF
+    for part in key.split("."):
+        node = node[part]
+    f = _leaf_fields(cfg.CrusherConfig)[key]
+    if f.metadata.get("choices"):
+        return st.sampled_from(f.metadata["choices"])
+    if isinstance(node, bool):
+        return st.booleans()
+    if isinstance(node, int):
+        return st.floats(0, 4).map(lambda u: int(node * u))
+    if isinstance(node, float):
+        return st.floats(0, 4).map(lambda u: node * u)
+    return st.floats(1e-7, 1.0) if node is None else st.just(node)
+
+
+PLAUSIBLE = st.sampled_from(KEYS).flatmap(lambda k: st.tuples(st.just(k), near(k)))
 
 
 def with_key(data, dotted, value):
@@ -70,16 +109,22 @@ def names_key(text, dotted):
     return dotted in text or (section in text and len(leaf) > 2 and leaf in text)
 
 
-@settings(max_examples=300, deadline=None, derandomize=True)
-@given(changes=st.lists(st.tuples(st.one_of(st.sampled_from(KEYS),
-                                            st.sampled_from(["feed.nn", "geometry.css",
-                                                             "bogus", "numerics.dtt"])),
-                                  VALUES), min_size=1, max_size=3))
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(changes=st.lists(st.one_of(
+    st.tuples(st.one_of(st.sampled_from(KEYS), st.sampled_from(["feed.nn", "geometry.css",
+                                                                 "bogus", "numerics.dtt"])),
+              VALUES),
+    PLAUSIBLE), min_size=1, max_size=3))
 def test_random_configs_are_accepted_or_refused_naming_the_key(changes):
     """Up to three keys of the quick config set to arbitrary YAML values (any
-    type, NaN, inf, huge, negative, unknown keys): loading either succeeds (and
-    the chamber geometry builds or is refused with a ValueError message) or
-    raises ConfigError whose message names one of the changed keys."""
+    type, NaN, inf, huge, negative, unknown keys) or to plausible ones (0 to 4
+    times the quick config's value: near the edges of what the geometry, the
+    feed bin and the time step allow). Refused: `taichi-crusher run`
+    exits 2 with one 'error: ...' line naming one of the changed keys, no
+    traceback, and writes nothing. Accepted: the scene can be set up, the chamber
+    builds and the feed lies in the feed bin without overlaps (what the run
+    starts from; a run that then stops for a physical reason has its own test
+    below)."""
     data = QUICK
     for key, value in changes:
         data = with_key(data, key, value)
@@ -87,14 +132,29 @@ def test_random_configs_are_accepted_or_refused_naming_the_key(changes):
         path = write(data, tmp)
         try:
             conf = cfg.load_run_config(path)
-        except cfg.ConfigError as exc:
-            text = str(exc)
-            assert any(names_key(text, key) for key, _ in changes), text
+        except cfg.ConfigError:
+            out = os.path.join(tmp, "out")
+            err, std = io.StringIO(), io.StringIO()
+            with contextlib.redirect_stderr(err), contextlib.redirect_stdout(std):
+                code = cli.main(["run", path, "--out", out])
+            lines = err.getvalue().splitlines()
+            assert code == 2, err.getvalue()
+            assert len(lines) == 1 and lines[0].startswith("error: "), err.getvalue()
+            assert any(names_key(lines[0], key) for key, _ in changes), lines[0]
+            assert "Traceback" not in err.getvalue() + std.getvalue()
+            assert sorted(os.listdir(tmp)) == ["run.yaml"]
+            event("refused")
             return
-    try:
-        geometry.build_geometry(conf.geometry.params())
-    except ValueError as exc:
-        assert str(exc)
+    event("accepted")
+    geo = geometry.build_geometry(conf.geometry.params())
+    f = conf.feed
+    d, x = feed.crusher_feed(f.n, f.d_min_mm * 1e-3, f.d_max_mm * 1e-3, f.seed, geo)
+    assert d.max() < geo.feed_gap_measured
+    assert np.all(np.hypot(x[:, 0], x[:, 1]) + d / 2 <= geo.bin_radius)
+    assert np.all(x[:, 2] - d / 2 >= geo.z_top) and \
+        np.all(x[:, 2] + d / 2 <= geo.z_top + geo.bin_height)
+    gaps = np.linalg.norm(x[:, None] - x[None], axis=-1) - (d[:, None] + d[None]) / 2
+    assert np.all(gaps[~np.eye(len(d), dtype=bool)] > 0)
 
 
 PHYSICAL = st.fixed_dictionaries({

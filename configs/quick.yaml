@@ -5,6 +5,7 @@
 # paper's rock) and dt = 0.5 of the critical step, measured 10.9x faster than
 # the full-fidelity configs/paper.yaml with the product PSD within 1.6 points
 # (results/accuracy/). Units as the key names say (mm, deg, rpm, GPa).
+# ParaView snapshots every 0.05 s of simulated time (drop snapshot_every_s: none).
 scene: crusher
 geometry: {css_mm: 15}
 motion: {speed_rpm: 300}
@@ -14,4 +15,4 @@ breakage: {enabled: true, split: triple, relaxation: grow}
 numerics: {dt_safety: 0.5}
 settle: {max_time_s: 0.3}
 stop: {time_s: 3.0, stall_s: 0.5}
-output: {every_s: 0.02}
+output: {every_s: 0.02, snapshot_every_s: 0.05}   # ParaView: out/quick/snapshots.pvd

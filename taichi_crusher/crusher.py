@@ -260,7 +260,7 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
     if snaps:
         snaps.take(sim, force=True)       # the final state
     if meter:
-        meter.close()
+        meter.close(stop)
     b = sim.balls()
     retained = pd.DataFrame(dict(id=b["ident"], diameter_mm=2e3 * b["radius"], mass_kg=b["mass"],
                                  generation=b["generation"], x_m=b["x"][:, 0], y_m=b["x"][:, 1],

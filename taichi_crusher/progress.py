@@ -20,8 +20,15 @@ class RunBar:
 
     def update(self, t, text):
         """Advance to simulated time t (s); ``text`` after the bar (phase, counts)."""
+        self.text = text
         self.bar.set_postfix_str(text, refresh=False)
         self.bar.update(max(0.0, min(t, self.bar.total) - self.bar.n))
 
-    def close(self):
+    def close(self, stop=None):
+        """End the bar; ``stop``: why the run stopped (an early stop ends the bar there)."""
+        if stop is not None:
+            self.bar.total = self.bar.n
+            reason = "error" if stop.startswith("error") else stop
+            self.bar.set_postfix_str(f"{getattr(self, 'text', '')}; stopped: {reason}",
+                                     refresh=False)
         self.bar.close()

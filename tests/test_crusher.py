@@ -240,7 +240,7 @@ def test_a_run_shows_one_progress_bar_and_verbose_gives_the_lines(tmp_path, caps
     out, err = capsys.readouterr()
     frames = err.replace("\r", "\n").splitlines()
     assert any("100%" in ln and "t = 0.150/0.150 s" in ln and "crushing, 0 breakage events, "
-               "0 balls exited, 3 in the chamber" in ln for ln in frames), err
+               "0 balls exited, 3 in the chamber; stopped: time limit" in ln for ln in frames), err
     assert "exited 0 balls" not in out
     assert cli.main(["run", str(path), "--out", str(tmp_path / "b"), "--verbose"]) == 0
     out, err = capsys.readouterr()

@@ -310,7 +310,9 @@ class GeometryConfig:
     cone_angle_deg: float = spec(45.0, "deg", lo=0, hi=90, lo_open=True, hi_open=True,
                                  doc="cone angle alpha at the mantle base")
     eccentric_angle_deg: float = spec(2.0, "deg", lo=0, hi=90, hi_open=True,
-                                      doc="eccentric angle gamma of the mantle axis")
+                                      doc="eccentric angle gamma of the mantle axis (a "
+                                          "chamber needs 0 < gamma < min(bite angle / 2, "
+                                          "cone angle): docs/geometry.md)")
     parallel_length_mm: float = spec(50.0, "mm", lo=0, lo_open=True, doc="parallel zone length")
     mantle_bottom_diameter_mm: float = spec(300.0, "mm", lo=0, lo_open=True, doc="Dc")
     eccentric_offset: str = spec("s", choices=("s", "s/2"),

@@ -23,7 +23,8 @@ fragments, freeze cycles), ``timeseries.csv`` (mass exited, balls in the chamber
 torque about the pivot and power, against time), ``retained.csv`` (balls
 still in the machine), ``summary.csv`` (one row: stop reason, mass balance,
 P10/P50/P80, throughput, power, steps, dt, wall time) and
-``config_resolved.yaml``.
+``config_resolved.yaml``; with ``output.snapshot_every_s`` also ParaView
+snapshots (``snapshots/``, ``snapshots.pvd``: :mod:`taichi_crusher.snapshot`).
 """
 import math
 import time as wallclock

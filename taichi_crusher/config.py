@@ -297,6 +297,32 @@ class SettleConfig:
             raise ConfigError(f"{_join(where, 'box_mm')} = {list(self.box_mm)} must exceed "
                               f"feed.d_max_mm = {self.feed.d_max_mm} in every axis")
         _check_dt(self, where)
+        f = self.feed
+        size = tuple(v * 1e-3 for v in self.box_mm)
+        most = int(FEED_FILL_LIMIT * math.prod(size) / _mean_ball_volume(f))
+        if f.n > most or not _placed(f.n, f.d_min_mm * 1e-3, f.d_max_mm * 1e-3, f.seed, size):
+            raise ConfigError(f"{_join(where, 'feed.n')} = {f.n} balls of feed.d_min_mm - "
+                              f"d_max_mm = {f.d_min_mm} - {f.d_max_mm} mm cannot be placed in "
+                              f"box_mm = {list(self.box_mm)}: allowed about [1, {most}] balls "
+                              f"of that size")
+
+
+def _mean_ball_volume(f):
+    """Mean volume (m^3) of a ball with d uniform in [feed.d_min_mm, d_max_mm]."""
+    dmin, dmax = f.d_min_mm * 1e-3, f.d_max_mm * 1e-3
+    mean_d3 = (dmax ** 4 - dmin ** 4) / (4 * (dmax - dmin)) if dmax > dmin else dmin ** 3
+    return math.pi / 6 * mean_d3
+
+
+@functools.lru_cache(maxsize=64)
+def _placed(n, d_min, d_max, seed, size):
+    """True when the settling box's seeded feed can be placed (feed.box_feed)."""
+    from . import feed
+    try:
+        feed.box_feed(n, d_min, d_max, seed, size)
+    except feed.PlacementError:
+        return False
+    return True
 
 
 @dataclass(frozen=True)
@@ -510,10 +536,8 @@ class CrusherConfig:
                 f"{geo.bin_radius * 1e3:.1f} mm, height {geo.bin_height * 1e3:.0f} mm, {BIN_KEYS})")
         # random placement stalls long before a third of the bin is solid
         dmin, dmax = f.d_min_mm * 1e-3, f.d_max_mm * 1e-3
-        mean_d3 = (dmax ** 4 - dmin ** 4) / (4 * (dmax - dmin)) if dmax > dmin else dmin ** 3
-        ball = math.pi / 6 * mean_d3
         room = math.pi * geo.bin_radius ** 2 * (geo.bin_height - 0.002)
-        most = int(FEED_FILL_LIMIT * room / ball)
+        most = int(FEED_FILL_LIMIT * room / _mean_ball_volume(f))
         refuse = ConfigError(
             f"{key('n')} = {f.n} balls of feed.d_min_mm - d_max_mm = {f.d_min_mm} - "
             f"{f.d_max_mm} mm cannot be placed in the feed bin of this geometry (radius "

@@ -78,3 +78,11 @@ def crusher_feed(n, d_min, d_max, seed, geo):
     x = place_in_cylinder(d, (0.0, 0.0), geo.bin_radius, geo.z_top + 0.002,
                           geo.z_top + geo.bin_height, rng, gap=0.05 * d.min())
     return d, x
+
+
+def box_feed(n, d_min, d_max, seed, size):
+    """The settling box's feed: n diameters uniform in [d_min, d_max] (m) and centres in
+    the box 0..size (m), seeded. Raises PlacementError when they do not fit."""
+    rng = np.random.default_rng(seed)
+    d = uniform_diameters(n, d_min, d_max, rng)
+    return d, place_in_box(d, [0, 0, 0], size, rng, gap=0.05 * d.min())

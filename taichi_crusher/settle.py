@@ -20,9 +20,8 @@ def build(conf: cfg.SettleConfig):
     """Simulation and its ball arrays for a SettleConfig."""
     runtime.init(conf.numerics.arch, conf.numerics.precision, conf.numerics.threads)
     size = np.asarray(conf.box_mm) * 1e-3
-    rng = np.random.default_rng(conf.feed.seed)
-    d = feed.uniform_diameters(conf.feed.n, conf.feed.d_min_mm * 1e-3, conf.feed.d_max_mm * 1e-3, rng)
-    x = feed.place_in_box(d, [0, 0, 0], size, rng, gap=0.05 * d.min())
+    d, x = feed.box_feed(conf.feed.n, conf.feed.d_min_mm * 1e-3, conf.feed.d_max_mm * 1e-3,
+                         conf.feed.seed, size)
     c = conf.contact
     sim = Simulation(
         domain=(-0.01 * size, 1.01 * size),

@@ -26,7 +26,11 @@ BAD = [
     ({"stop": 3}, "stop: expected a mapping"),
     ({"scene": "crusherx"}, "scene = 'crusherx'"),
 ]
-SETTLE = [({"scene": "settle", **data}, message) for data, message in BAD]
+SETTLE = [({"scene": "settle", **data}, message) for data, message in BAD] + [
+    ({"scene": "settle", "feed": {"n": 5000}}, "feed.n = 5000 balls of feed.d_min_mm - d_max_mm "
+                                               "= 14.0 - 28.0 mm cannot be placed in box_mm"),
+    ({"scene": "settle", "box_mm": [40, 40, 40], "feed": {"n": 40}}, "feed.n = 40 balls"),
+]
 CRUSHER = [
     ({"geometry": {"css_mm": 0}}, "geometry.css_mm = 0.0 mm is out of range"),
     ({"geometry": {"css_mm": -3}}, "geometry.css_mm = -3.0 mm is out of range"),

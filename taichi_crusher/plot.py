@@ -103,14 +103,10 @@ def timeseries_figure(folder, summary, axes):
             ts = pd.read_csv(os.path.join(folder, "cases", case, "timeseries.csv"))
             start = float(summary.loc[summary["case"] == case, "settled_at_s"].iloc[0])
             t = ts["time_s"] - start
-            power = [c for c in ts.columns if "power" in c]
-            values = (ts["mass_exited_kg"], ts["balls_in_chamber"],
-                      ts[power[0]] / 1e3 if power else None)
+            values = (ts["mass_exited_kg"], ts["balls_in_chamber"], ts["mantle_power_w"] / 1e3)
             for ax, v in zip(panels, values):
-                if v is not None:
-                    ax.plot(t, v, color=colours[g % len(colours)], lw=1,
-                            alpha=1.0 if len(cases) == 1 else 0.6,
-                            label=label if k == 0 else None)
+                ax.plot(t, v, color=colours[g % len(colours)], lw=1,
+                        alpha=1.0 if len(cases) == 1 else 0.6, label=label if k == 0 else None)
     for ax, name in zip(panels, ("mass exited (kg)", "balls in the chamber",
                                  "mantle power (kW)")):
         ax.set_ylabel(name)

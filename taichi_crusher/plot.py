@@ -207,7 +207,7 @@ def plot_chamber(geo, path, title=None):
     ax.add_patch(Arc(M, 2 * rad, 2 * rad, theta1=min(a0, a1), theta2=max(a0, a1),
                      color="tab:purple", lw=1.2))
     mid_dir = (t + u) / np.linalg.norm(t + u)
-    ax.annotate(f"nip angle {math.degrees(p.bite_angle):.0f}°", xy=M + rad * mid_dir,
+    ax.annotate(f"nip angle {math.degrees(p.bite_angle):g}°", xy=M + rad * mid_dir,
                 xytext=M + rad * mid_dir + [30, 10], fontsize=9, color="tab:purple",
                 arrowprops=dict(arrowstyle="-", color="tab:purple", lw=0.5))
     ax.text(0.98, 0.97, "closed side", transform=ax.transAxes, ha="right", va="top")

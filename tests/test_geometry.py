@@ -234,3 +234,15 @@ def test_chamber_cross_section_shows_the_measured_gaps(css, tmp_path, capsys):
     assert cli.main(["geometry", "--plot", str(tmp_path / "chamber.txt")]) == 2
     assert "error: geometry.eccentric_angle_deg" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["chamber.png"]
+
+
+def test_concave_crossing_the_mantle_is_detected():
+    """The built chamber keeps the concave outside the mantle over a revolution; the
+    same concave moved inwards by CSS + 5 mm passes through the mantle's frustum."""
+    import dataclasses
+    from taichi_crusher.geometry import concave_crosses_mantle
+    g = build_geometry(CrusherParams.from_mm_deg(), n_angles=72)
+    assert not concave_crosses_mantle(g)
+    inward = g.concave_profile - np.array([g.css_measured / math.sin(math.radians(43)) + 0.005,
+                                           0.0])
+    assert concave_crosses_mantle(dataclasses.replace(g, concave_profile=inward))

@@ -26,7 +26,8 @@ mantle's work and angular impulse are integrated every step, psd.py),
 ``retained.csv`` (balls still in the machine), ``summary.csv`` (one row: stop
 reason, mass balance, P10/P50/P80 and F80 from the exact ball sizes, throughput,
 mean mantle power and the energy per tonne of product over the crushing period,
-steps, dt, wall time) and ``config_resolved.yaml``.
+steps, dt, wall time) and ``config_resolved.yaml``; with ``output.snapshot_every_s`` also ParaView
+snapshots (``snapshots/``, ``snapshots.pvd``: :mod:`taichi_crusher.snapshot`).
 """
 import math
 import time as wallclock
@@ -35,7 +36,7 @@ import numpy as np
 import pandas as pd
 
 from . import config as cfg
-from . import breakage, feed, geometry, io, psd as stats, runtime, walls
+from . import breakage, feed, geometry, io, psd as stats, runtime, snapshot, walls
 from .engine import FORCE_CRITERION, NO_BREAKAGE, Q_CRITERION
 from .simulation import Contact, Material, Simulation, SimulationError
 
@@ -73,12 +74,8 @@ def build(conf: cfg.CrusherConfig):
                                             phase=motion["phase"], t_start=math.inf)
         wall_list.append(walls.Revolution(kn=c.wall_stiffness, friction=c.wall_friction, **kw))
 
-    rng = np.random.default_rng(conf.feed.seed)
-    d = feed.uniform_diameters(conf.feed.n, conf.feed.d_min_mm * 1e-3, conf.feed.d_max_mm * 1e-3,
-                               rng)
-    z0 = geo.z_top + 0.002
-    x = feed.place_in_cylinder(d, (0.0, 0.0), geo.bin_radius, z0, geo.z_top + geo.bin_height,
-                               rng, gap=0.05 * d.min())
+    d, x = feed.crusher_feed(conf.feed.n, conf.feed.d_min_mm * 1e-3, conf.feed.d_max_mm * 1e-3,
+                             conf.feed.seed, geo)
     # Discharge: below the concave's bottom rim balls still travel outwards down the
     # 45-degree mantle and fly on; the domain reaches well past the rim so that they
     # cross the exit plane inside it. The one-sided walls, the bin's lid and the
@@ -132,14 +129,26 @@ def build(conf: cfg.CrusherConfig):
     return sim, geo, d, breaker
 
 
-def run(conf: cfg.CrusherConfig, out_dir, progress=print):
-    """Run the procedure above; writes the output files and returns the summary row."""
+def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
+    """Run the procedure above; writes the output files and returns the summary row.
+
+    progress: called with a line per output interval; bar: show one progress bar over
+    simulated time (progress.RunBar). ``output.snapshot_every_s`` writes ParaView
+    snapshots (snapshot.Snapshots)."""
     started = wallclock.time()
     cpu_started = wallclock.process_time()
     sim, geo, d, breaker = build(conf)
     feed_mass = float(np.sum(sim.balls()["mass"]))
     sim.prime()
     mantle = sim.wall_index("mantle")
+    snaps = None
+    if conf.output.snapshot_every_s is not None:
+        snaps = snapshot.Snapshots(out_dir, conf.output.snapshot_every_s)
+        snaps.take(sim)
+    meter = None
+    if bar:
+        from .progress import RunBar
+        meter = RunBar(conf.settle.max_time_s + conf.stop.time_s)
 
     recorded = set()
     product = []
@@ -190,6 +199,11 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
         g0 = sim.energy()["gravity"]
         while sim.time < conf.settle.max_time_s:
             sim.run(duration=min(0.02, conf.settle.max_time_s - sim.time), on_breakage=breaker)
+            if snaps:
+                snaps.take(sim)
+            if meter:
+                meter.update(sim.time, f"settling on wall 2, "
+                                       f"{len(breaker.events) if breaker else 0} breakage events")
             e = sim.energy()
             released = g0 - e["gravity"]
             moving = e["kinetic"] + e["rotational"]
@@ -202,10 +216,17 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
         sim.engine.walls.set_gyration(mantle, t_start=settled_at)
         record()
         t_end = settled_at + conf.stop.time_s
+        if meter:
+            meter.set_total(t_end)
         while True:
             sim.run(duration=min(conf.output.every_s, t_end - sim.time), on_breakage=breaker)
             left = record()
             events = len(breaker.events) if breaker else 0
+            if snaps:
+                snaps.take(sim)
+            if meter:
+                meter.update(sim.time, f"crushing, {events} breakage events, {len(product)} "
+                                       f"balls exited, {left} in the chamber")
             progress(f"t = {sim.time:.3f} s  exited {len(product)} balls  in chamber {left}  "
                      f"breakage events {events}")
             if left == 0:
@@ -216,20 +237,29 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print):
                 break
             if sim.time >= t_end - 1e-12:
                 break
-    except SimulationError as exc:
-        # keep what the run produced up to the failure (the tables say so), then raise
+    except (SimulationError, ValueError) as exc:
+        # keep what the run produced up to the failure (the tables say so), then raise;
+        # ValueError: Simulation refuses a fixed numerics.dt above the stability limit
+        # of the fragments a breakage made
         failure = exc
         stop = f"error: {exc}"
         collect()
         if settled_at is None:            # failed while settling on wall 2
             settled_at = sim.time
+        if not rows:                      # one row at the failure: the table has its columns
+            record()
 
+    if snaps:
+        snaps.take(sim, force=True)       # the final state
+    if meter:
+        meter.close(stop)
     b = sim.balls()
     retained = pd.DataFrame(dict(id=b["ident"], diameter_mm=2e3 * b["radius"], mass_kg=b["mass"],
                                  generation=b["generation"], x_m=b["x"][:, 0], y_m=b["x"][:, 1],
                                  z_m=b["x"][:, 2]))
     prod = pd.DataFrame(product, columns=["id", "exit_time_s", "diameter_mm",
-                                          "contact_diameter_mm", "mass_kg", "generation"]).sort_values(["exit_time_s", "id"])
+                                          "contact_diameter_mm", "mass_kg", "generation"])
+    prod = prod.sort_values(["exit_time_s", "id"])
     sieves = np.asarray(conf.output.sieves_mm)
     d_prod, m_prod = prod["diameter_mm"].to_numpy(), prod["mass_kg"].to_numpy()
     psd_product = stats.passing(d_prod, m_prod, sieves)

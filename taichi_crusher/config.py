@@ -533,11 +533,8 @@ class CrusherConfig:
     output: CrusherOutputConfig = field(default_factory=CrusherOutputConfig)
 
     def validate(self, where):
-        """A fixed dt must be stable for the feed; the feed must enter the feed opening
-        and fit in the geometry's feed bin."""
-        from . import feed
-        """A fixed dt must be stable for the feed; the feed must enter the feed opening
-        and fit in the geometry's feed bin."""
+        """f64 only; a fixed dt must be stable for the feed; the feed must enter the feed
+        opening and fit in the geometry's feed bin."""
         from . import feed
         if self.numerics.precision == "f32":
             raise ConfigError(f"{_join(where, 'numerics.precision')} = f32 is refused for the "
@@ -546,45 +543,6 @@ class CrusherConfig:
                               "step, below f32's rounding there (1.5e-8 m), so slow balls "
                               "would not move; use f64")
         _check_dt(self, where)
-        f = self.feed
-        geo = _built_geometry(self.geometry.params())
-        key = lambda name: _join(where, f"feed.{name}")
-        opening = geo.feed_gap_measured * 1e3
-        fit = min(opening, 2e3 * geo.bin_radius, 1e3 * geo.bin_height - 2.0)
-        if not f.d_max_mm < fit:
-            raise ConfigError(
-                f"{key('d_max_mm')} = {f.d_max_mm} mm is out of range: allowed (0, {fit:.4g}) mm, "
-                f"balls no larger than the feed opening (geometry.feed_opening_mm = "
-                f"{self.geometry.feed_opening_mm} mm) and the feed bin (radius "
-                f"{geo.bin_radius * 1e3:.1f} mm, height {geo.bin_height * 1e3:.0f} mm, {BIN_KEYS})")
-        # random placement stalls long before a third of the bin is solid
-        dmin, dmax = f.d_min_mm * 1e-3, f.d_max_mm * 1e-3
-        room = math.pi * geo.bin_radius ** 2 * (geo.bin_height - 0.002)
-        most = int(FEED_FILL_LIMIT * room / _mean_ball_volume(f))
-        refuse = ConfigError(
-            f"{key('n')} = {f.n} balls of feed.d_min_mm - d_max_mm = {f.d_min_mm} - "
-            f"{f.d_max_mm} mm cannot be placed in the feed bin of this geometry (radius "
-            f"{geo.bin_radius * 1e3:.1f} mm, height {geo.bin_height * 1e3:.0f} mm, {BIN_KEYS}): "
-            f"allowed about [1, {most}] balls of that size")
-        if f.n > most:
-            raise refuse
-        try:
-            _placed_feed(f.n, dmin, dmax, f.seed, self.geometry.params())
-        except feed.PlacementError:
-            raise refuse from None
-
-
-#: what sets the feed bin: its radius is the concave top's (R_top_c)
-BIN_KEYS = ("set by geometry.feed_opening_mm, css_mm, throw_mm, bite_angle_deg, cone_angle_deg, "
-            "eccentric_angle_deg, parallel_length_mm, mantle_bottom_diameter_mm")
-#: solid fraction of the feed bin beyond which random placement is refused outright
-FEED_FILL_LIMIT = 0.35
-
-
-@functools.lru_cache(maxsize=64)
-def _placed_feed(n, d_min, d_max, seed, params):
-    from . import feed
-    return feed.crusher_feed(n, d_min, d_max, seed, _built_geometry(params))
         f = self.feed
         geo = _built_geometry(self.geometry.params())
         key = lambda name: _join(where, f"feed.{name}")

@@ -139,12 +139,10 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
     cpu_started = wallclock.process_time()
     sim, geo, d, breaker = build(conf)
     feed_mass = float(np.sum(sim.balls()["mass"]))
-    sim.prime()
     mantle = sim.wall_index("mantle")
     snaps = None
     if conf.output.snapshot_every_s is not None:
         snaps = snapshot.Snapshots(out_dir, conf.output.snapshot_every_s)
-        snaps.take(sim)
     meter = None
     if bar:
         from .progress import RunBar
@@ -195,6 +193,9 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
         return int(np.sum(act))
 
     try:
+        sim.prime()        # a fixed dt above the limit of the feed's contacts stops here
+        if snaps:
+            snaps.take(sim)
         # settle on wall 2
         g0 = sim.energy()["gravity"]
         while sim.time < conf.settle.max_time_s:

@@ -240,14 +240,16 @@ def test_weakest_rock_runs_to_completion(tmp_path):
 
 
 def test_fixed_dt_too_large_after_a_breakage_ends_as_a_failed_run(tmp_path, capsys):
-    """A fixed numerics.dt stable for the feed (0.9 of the smallest feed ball's
-    sqrt(m/k)) but not for its fragments: very weak balls break as they land on
+    """A fixed numerics.dt stable for the feed (0.3 of the smallest feed ball's
+    sqrt(m/k); the limit of a few balls in contact is above 0.4 of it) but not for
+    its fragments (a second-generation piece's limit is below 0.25 of it): very
+    weak balls break as they land on
     wall 2, the run stops there like any failed run: exit 1, one 'error:' line,
     and every table written with the stop reason."""
     import yaml
     from taichi_crusher import cli
     E, rho, r_min = 0.1e9, 2650.0, 0.003
-    dt = 0.9 * math.sqrt(rho * math.pi * r_min ** 2 / (3 * E))      # sqrt(m / (4 r E))
+    dt = 0.3 * math.sqrt(rho * math.pi * r_min ** 2 / (3 * E))      # sqrt(m / (4 r E))
     data = {"scene": "crusher", "material": {"youngs_modulus_gpa": 0.1},
             "feed": {"n": 3, "d_min_mm": 6, "d_max_mm": 8},
             "breakage": {"enabled": True, "sigma0_ref_mpa": 0.01},

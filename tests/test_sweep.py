@@ -6,6 +6,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -80,7 +81,8 @@ def test_sweep_writes_every_table_with_the_documented_columns(reference):
                                (power, "mantle_power_w", 1e-3)):
             line = ax.get_lines()[k]
             assert list(line.get_xdata()) == list(t)
-            assert list(line.get_ydata()) == list(ts[col] * scale)
+            # (the first power row is NaN: a mean over an interval, none before it)
+            np.testing.assert_allclose(line.get_ydata(), ts[col] * scale, rtol=1e-12)
 
 
 def test_same_seeds_give_identical_tables(reference, tmp_path):

@@ -149,8 +149,8 @@ class Breaker:
     relax.freeze), 'grow' (fragments grow into place: each starts with a contact
     radius of GROW_START x its radius, small enough that siblings do not touch,
     and grows at ``grow_speed`` m/s to its radius; its mass is its full share
-    from birth) or 'none'. 'inscribed' and 'grow' need a Simulation built with
-    grow=True (scaled contact radii). A fragment's own fragments are placed and
+    from birth) or 'none'. The first three need a Simulation built with
+    grow=True (scaled contact radii, SCALED_CONTACTS). A fragment's own fragments are placed and
     sized inside its current contact sphere, so a split never creates an overlap
     its parent did not have. Growing pushes neighbours at up to grow_speed: keep
     it below the flow's own speeds.

@@ -55,9 +55,9 @@ OK, PAIR_OVERFLOW, OUT_OF_DOMAIN, NON_FINITE, ESCAPED, TOO_FAST, STALLED = 0, 1,
 STEP, PRIME, COMPLETE = 0, 1, 2   # cycle modes
 NO_BREAKAGE, Q_CRITERION, FORCE_CRITERION = 0, 1, 2   # breakage criteria (compiled in)
 #: 0-d fields a grown engine takes over (the list state is rebuilt, not copied)
-CARRIED_SCALARS = ("n_alloc", "time", "epoch_time", "epoch_step", "dt", "beta_n", "beta_s", "mu", "alpha", "steps_done",
-                   "rebuilds", "exit_z", "exit_r2", "exited", "check_breakage", "max_speed2",
-                   "regrow")
+CARRIED_SCALARS = ("n_alloc", "time", "epoch_time", "epoch_step", "dt", "beta_n", "beta_s", "mu",
+                   "alpha", "steps_done", "rebuilds", "exit_z", "exit_r2", "exited",
+                   "check_breakage", "max_speed2", "regrow")
 MAX_CELLS_PER_BALL, MIN_CELL_CAP = 64, 1 << 18   # grid size cap (cells per ball slot, floor)
 STATUS_TEXT = {OK: "ok", PAIR_OVERFLOW: "neighbour pair capacity exceeded",
                OUT_OF_DOMAIN: "ball left the simulation domain",

@@ -592,6 +592,15 @@ class Engine:
         return self.stress(i)
 
     @ti.kernel
+    def stresses(self, out: ti.types.ndarray()):
+        """stress(i) of every allocated slot into out (n, 3, 3) (snapshots)."""
+        for i in range(self.n_alloc[None]):
+            sigma = self.stress(i)
+            for a in ti.static(range(3)):
+                for b in ti.static(range(3)):
+                    out[i, a, b] = sigma[a, b]
+
+    @ti.kernel
     def contact_radius_of(self, i: ti.i32) -> float:
         """Contact radius of ball i in its last force pass (the host's view of it)."""
         return self.pass_radius(i)

@@ -43,9 +43,9 @@ def ball_mesh(sim):
     r = data["radius"][keep]
     strength = data["strength"][keep]
     if e.breakage:
-        S = e.stress_sum.to_numpy()[:sim.n][keep]
-        sigma = -0.5 * (S + np.swapaxes(S, 1, 2)) / (4.0 / 3.0 * math.pi * r ** 3)[:, None, None]
-        q = breakage.octahedral_shear(sigma)
+        sigma = np.zeros((sim.n, 3, 3))
+        e.stresses(sigma)                  # the engine's own stress (a fragment's own size)
+        q = breakage.octahedral_shear(sigma[keep])
     else:
         q = np.full(len(keep), np.nan)
     with np.errstate(divide="ignore", invalid="ignore"):

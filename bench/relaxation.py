@@ -39,6 +39,7 @@ METHODS = {
     "grow_1.0": {"breakage.relaxation": "grow", "breakage.grow_speed_m_s": GROW_SPEED * 2},
     "expand": {"breakage.relaxation": "expand"},
     "inscribed": {"breakage.relaxation": "inscribed"},
+    "freeze": {"breakage.relaxation": "freeze"},
 }
 
 
@@ -70,6 +71,43 @@ def per_case(out, name):
                          smallest_mm=float(d.min()), events=r["breakage_events"],
                          cpu_s=r["cpu_time_s"], wall_s=r["wall_time_s"]))
     return pd.DataFrame(rows), int(sweep.failed(s).sum()), len(s)
+
+
+def freeze_cases(out, name):
+    """One row per case of a freeze method, finished or not: how far it got and
+    what its freezes did (one freeze per breakage pass: events of one time)."""
+    folder = os.path.join(out, name)
+    s = pd.read_csv(os.path.join(folder, "summary.csv"))
+    rows = []
+    for _, r in s.iterrows():
+        ev = pd.read_csv(os.path.join(folder, "cases", r["case"], "events.csv"))
+        per = ev.groupby("time_s").agg(end=("freeze_end", "first"),
+                                       cycles=("freeze_cycles", "first"),
+                                       start_j=("freeze_energy_start_j", "first"),
+                                       left_j=("freeze_energy_end_j", "first"),
+                                       parents_j=("parent_strain_j", "sum"),
+                                       parents=("parent_id", "size"))
+        unrelaxed = per[per["end"] != "relaxed"]
+        first = unrelaxed.index.min() if len(unrelaxed) else np.nan
+        stop = str(r["stop_reason"])
+        rows.append(dict(
+            case=r["case"], seed=r["seed"],
+            outcome="finished" if not stop.startswith("error") else stop.split(":")[0]
+            + ": " + ("speed bound" if "speed bound" in stop else stop[:60]),
+            simulated_s=r["simulated_time_s"], events=r["breakage_events"], freezes=len(per),
+            relaxed=int((per["end"] == "relaxed").sum()),
+            jammed=int((per["end"] == "jammed").sum()),
+            cycle_cap=int((per["end"] == "cycle cap").sum()),
+            cycles_per_freeze=per["cycles"].mean(),
+            freeze_wall_share=r["freeze_wall_share"],
+            first_unrelaxed_s=first,
+            events_before_first_unrelaxed=int((ev["time_s"] < first).sum())
+            if len(unrelaxed) else len(ev),
+            median_left_over_parents_jammed=float(np.median(unrelaxed["left_j"]
+                                                            / unrelaxed["parents_j"]))
+            if len(unrelaxed) else np.nan,
+            cpu_s=r["cpu_time_s"]))
+    return pd.DataFrame(rows)
 
 
 STATS = ("P50_mm", "P80_mm", "passing_8mm", "passing_5p6mm", "smallest_mm", "events")
@@ -117,6 +155,11 @@ def main():
                                  delta=o[col] - mid[col], seed_range=scatter,
                                  beyond_scatter=abs(o[col] - mid[col]) > scatter))
     knob = pd.DataFrame(knob)
+    freezes = pd.concat([freeze_cases(args.out, name).assign(method=name)
+                         for name in args.methods
+                         if METHODS[name]["breakage.relaxation"] == "freeze"
+                         and os.path.exists(os.path.join(args.out, name, "summary.csv"))]
+                        or [pd.DataFrame()], ignore_index=True)
     E = float(base_set.get("material.youngs_modulus_gpa", 70.0)) * 1e9
     energy = []
     for name in args.methods:
@@ -130,10 +173,13 @@ def main():
     write_csv(table, os.path.join(args.out, "relaxation.csv"))
     write_csv(knob, os.path.join(args.out, "knob.csv"))
     write_csv(energy, os.path.join(args.out, "energy.csv"))
+    if len(freezes):
+        write_csv(freezes, os.path.join(args.out, "freeze.csv"))
+        print(freezes.to_string(index=False))
     print(table.to_string(index=False))
     print(knob.to_string(index=False))
     print(energy.to_string(index=False))
-    write_readme(args, base_set, table, knob, energy, time.time() - started)
+    write_readme(args, base_set, table, knob, energy, freezes, time.time() - started)
 
 
 def fmt(v):
@@ -148,7 +194,13 @@ def md(df, cols):
     return "\n".join(lines)
 
 
-def write_readme(args, base_set, table, knob, energy, wall):
+FREEZE_COLS = ["method", "seed", "outcome", "simulated_s", "events", "freezes", "relaxed",
+               "jammed", "cycle_cap", "cycles_per_freeze", "freeze_wall_share",
+               "first_unrelaxed_s", "events_before_first_unrelaxed",
+               "median_left_over_parents_jammed", "cpu_s"]
+
+
+def write_readme(args, base_set, table, knob, energy, freezes, wall):
     cols = ["method", "seeds", "failed", "cpu_s_per_case"]
     for c in STATS:
         cols += [c, f"{c}_range"]
@@ -165,6 +217,14 @@ seeds, with the range (max - min) beside each; fines (% passing) from product.cs
 ## grow's knob: its speed halved and doubled, against the seed range
 
 {md(knob, ['change', 'statistic', 'delta', 'seed_range', 'beyond_scatter']) if len(knob) else 'not run'}
+
+## The freeze, case by case (freeze.csv; events.csv of each case, one freeze per breakage pass)
+
+{md(freezes, FREEZE_COLS) if len(freezes) else 'not run'}
+
+A freeze ends relaxed when its fragments' overlap energy at the real stiffness is at most
+the strain energy their parents held when they failed; jammed when it stops falling.
+`median_left_over_parents_jammed`: the energy a jammed freeze leaves, over its parents'.
 
 ## Energy one breakage injects into a packing (bed.relaxation_energy, same E)
 

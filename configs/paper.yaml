@@ -1,8 +1,10 @@
 # The paper's case at its own fidelity: Table 1 chamber (CSS 15 mm, 300 rpm),
 # 200 balls of 14-28 mm, Table 4 material and strengths (E = 70 GPa, triple split,
-# q criterion). Relaxation: 'grow' (the paper's freeze state does not relax
-# fragments in a jammed chamber: docs/breakage.md); set breakage.relaxation:
-# freeze to try it. Units as the key names say (mm, deg, rpm, GPa, MPa).
+# q criterion). Relaxation: 'expand' (fragments inscribed in their parent
+# without overlap, regrowing into free space: no knob, no energy injected;
+# docs/breakage.md says why it is the default); set breakage.relaxation: freeze
+# for the paper's own freeze state, or grow. Units as the key names say (mm,
+# deg, rpm, GPa, MPa).
 scene: crusher
 geometry:
   feed_opening_mm: 55
@@ -26,8 +28,7 @@ breakage:
   size_exponent_b: -1.1
   weibull_modulus: 2.65
   d_min_mm: 4
-  relaxation: grow
-  grow_speed_m_s: 0.5
+  relaxation: expand
   seed: 1
 numerics: {dt_safety: 0.2}
 settle: {max_time_s: 0.3}

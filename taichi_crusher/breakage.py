@@ -158,8 +158,8 @@ class Breaker:
     """
 
     def __init__(self, kind="triple", sigma0_ref=18.2e6, d0=0.028, b=-1.1, m=2.65, d_min=0.004,
-                 relaxation="grow", rng=None, freeze_tolerance=0.01, freeze_max_cycles=5000,
-                 grow_speed=0.5, freeze_energy_tolerance=1e-4):
+                 relaxation="expand", rng=None, freeze_max_cycles=5000,
+                 grow_speed=0.5, freeze_energy_tolerance=1.0):
         if kind not in ("triple", "equal"):
             raise ValueError(f"breakage.split must be triple or equal, got {kind!r}")
         if relaxation not in RELAXATIONS:
@@ -169,14 +169,15 @@ class Breaker:
         self.params = dict(sigma0_ref=sigma0_ref, d0=d0, b=b, m=m, d_min=d_min)
         self.relaxation = relaxation
         self.rng = rng if rng is not None else np.random.default_rng(0)
-        self.freeze_tolerance = freeze_tolerance
         self.freeze_max_cycles = freeze_max_cycles
         self.grow_speed = float(grow_speed)
         self.freeze_energy_tolerance = float(freeze_energy_tolerance)
         self.events = []
         self.freeze_cycles = 0
         self.freezes = 0
-        self.freezes_unrelaxed = 0   # freezes that ended with overlaps above the tolerance
+        self.freezes_unrelaxed = 0   # freezes that ended jammed or at the cycle cap
+        self.freeze_wall_s = 0.0
+        self.last_freeze = None      # relax.FreezeLog of the latest freeze
         self.next_ident = None
 
     def strengths(self, diameters):
@@ -194,6 +195,7 @@ class Breaker:
         for slot in slots:
             r = float(data["radius"][slot])
             sigma = e.stress_of(int(slot)).to_numpy()
+            strain = float(e.strain_energy_of(int(slot)))
             s1, s2, s3, n3, n1 = principal(sigma, self.rng, major=True)
             centres, radii, masses = split(self.kind, data["x"][slot], r, data["mass"][slot], n3)
             k = len(radii)
@@ -201,6 +203,11 @@ class Breaker:
             # growing or inscribed fragments): the fragments go inside it
             g = e.contact_radius_of(int(slot)) / r if e.grow else 1.0
             if self.relaxation in ("inscribed", "expand"):
+                # and clear of the neighbours and walls it pressed on when it failed:
+                # a fragment placed against the parent's surface would inherit that
+                # contact's overlap, and the 10 % piece (on the major axis, where the
+                # load came from) be shot out with the parent's strain energy
+                g = min(g, e.free_radius_of(int(slot)) / r)
                 s, axial, radial = inscribed_layout(self.kind)
                 centres = data["x"][slot] + g * r * (axial[:, None] * n3[None, :]
                                                      + radial[:, None] * n1[None, :])
@@ -224,7 +231,7 @@ class Breaker:
                                 strength_pa=float(data["strength"][slot]),
                                 x_m=float(data["x"][slot][0]), y_m=float(data["x"][slot][1]),
                                 z_m=float(data["x"][slot][2]), n_fragments=k,
-                                generation=int(data["generation"][slot])))
+                                generation=int(data["generation"][slot]), parent_strain_j=strain))
         arrays = {k: np.concatenate(v) for k, v in new.items()}
         n_new = len(arrays["mass"])
         extra = dict(grow0=arrays["grow0"], shrink=arrays["shrink"], birth_time=np.full(n_new, t),
@@ -243,15 +250,19 @@ class Breaker:
             ev["fragment_diameters_mm"] = " ".join(f"{2e3 * v:.4f}"
                                                    for v in arrays["radius"][start:start + k])
             start += k
-        cycles, residual = 0, np.nan
         if self.relaxation == "freeze":
             from .relax import freeze
-            cycles, residual = freeze(sim, fresh, self.freeze_tolerance, self.freeze_max_cycles,
-                                      energy_tolerance=self.freeze_energy_tolerance)
-            self.freeze_cycles += cycles
+            log = freeze(sim, fresh, sum(ev["parent_strain_j"] for ev in parents),
+                         energy_tolerance=self.freeze_energy_tolerance,
+                         max_cycles=self.freeze_max_cycles)
+            self.freeze_cycles += log.cycles
             self.freezes += 1
-            self.freezes_unrelaxed += residual > self.freeze_tolerance
-        for ev in parents:
-            ev["freeze_cycles"] = cycles
-            ev["freeze_residual"] = residual
+            self.freezes_unrelaxed += log.end != "relaxed"
+            self.freeze_wall_s += log.wall_s
+            self.last_freeze = log
+            for ev in parents:    # one freeze per event: its log on each of its parents
+                ev.update(freeze_cycles=log.cycles, freeze_end=log.end,
+                          freeze_residual=log.overlap_end,
+                          freeze_energy_start_j=log.energy_start_j,
+                          freeze_energy_end_j=log.energy_end_j, freeze_wall_s=log.wall_s)
         self.events.extend(parents)

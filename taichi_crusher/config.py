@@ -499,18 +499,18 @@ class BreakageConfig:
     weibull_modulus: float = spec(2.65, "", lo=0, lo_open=True, hi=100,
                                   doc="Weibull modulus m (Table 4: 2.65; text: 2.95)")
     d_min_mm: float = spec(4.0, "mm", lo=0, doc="comminution limit: smaller balls never break")
-    relaxation: str = spec("grow", choices=("expand", "inscribed", "grow", "freeze", "none"),
+    relaxation: str = spec("expand", choices=("expand", "inscribed", "grow", "freeze", "none"),
                            doc="how fragment overlaps are relaxed: fragments inscribed in "
                                "their parent without overlap (mass kept, contact sphere "
                                "smaller) that regrow into free space (expand) or stay "
                                "small (inscribed), fragments that grow into place, the paper's freeze "
                                "state, or not at all")
-    freeze_tolerance: float = spec(0.01, "", lo=0, lo_open=True,
-                                   doc="freeze ends when fragment overlaps < this x radius")
     freeze_max_cycles: int = spec(5000, "", lo=1, doc="cycle cap of one freeze")
-    freeze_energy_tolerance: float = spec(1e-4, "", lo=0,
-                                          doc="freeze also ends when kinetic energy < this x "
-                                              "its starting strain energy")
+    freeze_energy_tolerance: float = spec(1.0, "", lo=0,
+                                          doc="a freeze ends relaxed when its fragments' "
+                                              "overlap energy at their real stiffness is at "
+                                              "most this x the strain energy their parents "
+                                              "held when they failed")
     grow_speed_m_s: float = spec(0.5, "m/s", lo=0, lo_open=True,
                                  doc="relaxation grow: speed at which a fragment's contact "
                                      "radius grows to its radius")

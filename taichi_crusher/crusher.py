@@ -43,7 +43,8 @@ from .simulation import Contact, Material, Simulation, SimulationError
 RPM = 2.0 * math.pi / 60.0
 EVENT_COLUMNS = ["time_s", "parent_id", "diameter_mm", "q_pa", "strength_pa", "x_m", "y_m", "z_m",
                  "n_fragments", "generation", "fragment_ids", "fragment_diameters_mm",
-                 "freeze_cycles", "freeze_residual"]
+                 "parent_strain_j", "freeze_cycles", "freeze_end", "freeze_residual",
+                 "freeze_energy_start_j", "freeze_energy_end_j", "freeze_wall_s"]
 
 
 def build(conf: cfg.CrusherConfig):
@@ -119,7 +120,7 @@ def build(conf: cfg.CrusherConfig):
             kind=bc.split, sigma0_ref=bc.sigma0_ref_mpa * 1e6, d0=bc.d0_mm * 1e-3,
             b=bc.size_exponent_b, m=bc.weibull_modulus, d_min=bc.d_min_mm * 1e-3,
             relaxation=bc.relaxation, rng=np.random.default_rng(bc.seed),
-            freeze_tolerance=bc.freeze_tolerance, freeze_max_cycles=bc.freeze_max_cycles,
+            freeze_max_cycles=bc.freeze_max_cycles,
             grow_speed=bc.grow_speed_m_s, freeze_energy_tolerance=bc.freeze_energy_tolerance)
         strength = breaker.strengths(d)
     sim.add_balls(x, d / 2, strength=strength)
@@ -294,6 +295,8 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
         freezes=breaker.freezes if breaker else 0,
         freeze_cycles=breaker.freeze_cycles if breaker else 0,
         freezes_unrelaxed=breaker.freezes_unrelaxed if breaker else 0,
+        freeze_wall_share=breaker.freeze_wall_s / max(wallclock.time() - started, 1e-300)
+        if breaker else 0.0,
         final_balls=len(retained),
         steps=sim.steps, dt_s=sim.dt, wall_time_s=wallclock.time() - started,
         cpu_time_s=wallclock.process_time() - cpu_started,

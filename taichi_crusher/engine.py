@@ -605,6 +605,34 @@ class Engine:
         """Contact radius of ball i in its last force pass (the host's view of it)."""
         return self.pass_radius(i)
 
+    @ti.kernel
+    def free_radius_of(self, i: ti.i32) -> float:
+        """Radius of the largest sphere about ball i's centre, at most its contact
+        radius, that overlaps no other active ball's contact sphere and no wall, from
+        the current neighbour list (a ball not listed lies beyond i's full radius):
+        the room a split's fragments may take without inheriting an overlap."""
+        xi = self.p.x[i]
+        free = self.pass_radius(i)
+        cur = self.parity[None]
+        for a in range(self.n_alloc[None]):
+            for kk in range(self.row_start[cur, a], self.row_start[cur, a + 1]):
+                b = self.nb_j[cur, kk]
+                j = -1
+                if a == i:
+                    j = b
+                elif b == i:
+                    j = a
+                if j >= 0 and self.p.active[j]:
+                    ti.atomic_min(free, (self.p.x[j] - xi).norm() - self.pass_radius(j))
+        time = self.time[None]
+        ti.loop_config(serialize=True)
+        for k in range(self.n_walls):
+            if self.walls.active[k]:
+                hit, _n, dist, _p = self.walls.closest(k, xi, free, time)
+                if hit:
+                    free = ti.min(free, dist)
+        return free
+
     @ti.func
     def reaches_strength(self, i):
         """Criterion of ball i: q >= 0.9 sigma_s, or max contact force >= sigma_s d^2."""
@@ -934,23 +962,79 @@ class Engine:
                           frame[0, 0], frame[0, 1], frame[0, 2], frame[1, 0], frame[1, 1],
                           frame[1, 2], frame[2, 0], frame[2, 1], frame[2, 2], v[0], v[1], v[2]])
 
+    @ti.func
+    def is_fresh(self, i, birth):
+        return self.p.generation[i] > 0 and self.p.birth_time[i] == birth
+
     @ti.kernel
-    def max_fresh_overlap(self, birth: float) -> float:
-        """Largest overlap / smaller radius over the listed pairs that involve a
-        fragment born at time ``birth`` (generation > 0, birth_time == birth)."""
+    def fresh_contacts(self, birth: float, youngs: float) -> ti.types.vector(2, ti.f64):
+        """(largest overlap / smaller radius, normal strain energy (J)) of the
+        contacts, with balls and walls, of the fragments born at time ``birth``
+        (generation > 0, birth_time == birth), the energy at their real stiffness
+        kn = 4 R E (E = ``youngs``; a freeze has softened them) in series with
+        the partner's: what the overlaps would release once the freeze ends."""
         worst = 0.0
+        energy = 0.0
         cur = self.parity[None]
+        time = self.time[None]
         for i in range(self.n_alloc[None]):
             if self.p.active[i]:
-                fi = self.p.generation[i] > 0 and self.p.birth_time[i] == birth
+                fi = self.is_fresh(i, birth)
+                ki = self.p.kn[i]
+                if fi:
+                    ki = 4.0 * self.p.radius[i] * youngs
                 for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
                     j = self.nb_j[cur, kk]
-                    fj = self.p.generation[j] > 0 and self.p.birth_time[j] == birth
+                    fj = self.is_fresh(j, birth)
                     if self.p.active[j] and (fi or fj):
-                        rsum = self.p.radius[i] + self.p.radius[j]
-                        delta = rsum - (self.p.x[j] - self.p.x[i]).norm()
-                        ti.atomic_max(worst, delta / ti.min(self.p.radius[i], self.p.radius[j]))
-        return worst
+                        delta = self.pass_radius(i) + self.pass_radius(j) \
+                            - (self.p.x[j] - self.p.x[i]).norm()
+                        if delta > 0.0:
+                            kj = self.p.kn[j]
+                            if fj:
+                                kj = 4.0 * self.p.radius[j] * youngs
+                            ti.atomic_max(worst, delta / ti.min(self.p.radius[i],
+                                                                self.p.radius[j]))
+                            energy += 0.5 * series(ki, kj) * delta * delta
+                if fi:
+                    for k in range(self.n_walls):
+                        if self.walls.active[k]:
+                            hit, _n, dist, _p = self.walls.closest(k, self.p.x[i],
+                                                                   self.pass_radius(i), time)
+                            if hit:
+                                delta = self.pass_radius(i) - dist
+                                ti.atomic_max(worst, delta / self.p.radius[i])
+                                energy += 0.5 * series(ki, self.walls.kn[k]) * delta * delta
+        return ti.Vector([worst, energy])
+
+    @ti.kernel
+    def strain_energy_of(self, i: ti.i32) -> float:
+        """Normal strain energy 1/2 kn delta^2 (J) of ball i's contacts with balls and
+        walls (the energy a parent holds when it fails)."""
+        energy = 0.0
+        cur = self.parity[None]
+        xi = self.p.x[i]
+        ri = self.pass_radius(i)
+        for a in range(self.n_alloc[None]):
+            for kk in range(self.row_start[cur, a], self.row_start[cur, a + 1]):
+                b = self.nb_j[cur, kk]
+                j = -1
+                if a == i:
+                    j = b
+                elif b == i:
+                    j = a
+                if j >= 0 and self.p.active[j]:
+                    delta = ri + self.pass_radius(j) - (self.p.x[j] - xi).norm()
+                    if delta > 0.0:
+                        energy += 0.5 * series(self.p.kn[i], self.p.kn[j]) * delta * delta
+        time = self.time[None]
+        ti.loop_config(serialize=True)
+        for k in range(self.n_walls):
+            if self.walls.active[k]:
+                hit, _n, dist, _p = self.walls.closest(k, xi, ri, time)
+                if hit:
+                    energy += 0.5 * series(self.p.kn_wall[i], self.walls.kn[k]) * (ri - dist) ** 2
+        return energy
 
     @ti.kernel
     def stiffness_modes(self, out: ti.types.ndarray()):

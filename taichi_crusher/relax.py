@@ -1,36 +1,37 @@
 """Relaxing the overlaps of new fragments (physics.md §4).
 
 ``freeze``: the paper's freeze state. Velocities are recorded and zeroed,
-walls stop, gravity is off, every ball's density becomes 3e9 kg/m^3, the new
-fragments get kn = ks = 1e3 N/m (against balls and walls), viscous damping is
-replaced by local damping 0.9, and the system cycles (with the dt those masses
-and stiffnesses allow; simulated time does not advance) until the largest
-overlap of a new fragment is below ``tolerance`` x its radius, or the kinetic
-energy has died out (past its peak, below ``energy_tolerance`` x the strain
-energy at the start: the paper's "until the artificial energy ... is released and
-dissipated"), or ``max_cycles`` pass. Then densities, stiffnesses, damping,
-gravity and wall motion are restored, unbroken balls get their recorded
-velocities back and fragments their parent's.
+walls stop, gravity is off, the new fragments get density 3e9 kg/m^3 and
+kn = ks = 1e3 N/m (against balls and walls), viscous damping is replaced by
+local damping 0.9, and the system cycles (simulated time does not advance)
+until the fragments' own overlap energy, taken at their real stiffness, is at
+most ``energy_tolerance`` x the strain energy their parents held when they
+failed (the bar every relaxation is judged by, docs/breakage.md): the freeze
+ends relaxed. Then densities, stiffnesses, damping, gravity and wall motion
+are restored, unbroken balls get their recorded velocities back and
+fragments their parent's.
 
-What it cannot do (measured, docs/breakage.md): three fragments of the
-parent's volume do not fit in the parent's place, so in a jammed bed the soft
-(1e3 N/m) fragments cannot push their stiff neighbours away, and while the
-bed's own strain relaxes its balls move into the soft fragments. The freeze
-then ends with overlaps of about the radius (``freezes_unrelaxed``), and
-restoring the real stiffness releases them explosively: in the crusher,
-fragments leave at tens of m/s and the run stops. Use relaxation 'grow'
-there; 'freeze' stays for comparison with the paper and for loose scenes.
+Departure from the paper, stated: the unbroken balls are held still during the
+freeze (mass 1e30 kg), so that the step can follow the soft, heavy fragments
+(dt = dt_safety x 2 / omega_max of the frozen contacts, Simulation.critical_dt).
+With every ball at 3e9 kg/m^3, as the paper has it, the step is set by the stiff
+unbroken balls, about 1,000x shorter than the fragments' own, and the fragments
+barely move within any cycle cap (measured: every freeze of the paper case
+ended unrelaxed, docs/breakage.md). Held still, the bed cannot relax its own
+strain into the fragments either.
 
-Bound: local damping only removes energy and the freeze's kinetic energy is
-thrown away (velocities are reset to the recorded ones), so what the fragments
-carry out of it is the strain energy of the overlaps left, at the real
-stiffness: at most 1/2 K_real (tolerance r)^2 per contact when the overlap
-tolerance was met.
+A freeze that cannot reach its tolerance, because the fragments have no room
+(three spheres of the parent's volume do not fit in its place, and the held
+neighbours do not give way), ends ``jammed`` once the overlap energy falls by
+less than 1 % over ``stall_cycles``, or at ``max_cycles``; what is left is
+released at the real stiffness when it ends. Each freeze returns a FreezeLog.
 
 ``none``: fragments start with their full overlaps (for comparison: that
 energy is released into the flow).
 """
+from dataclasses import dataclass
 import math
+import time
 
 import numpy as np
 
@@ -57,31 +58,46 @@ def fresh_overlaps(sim, fresh):
     return float(np.max(np.maximum(overlap, 0.0) / np.minimum(r[p[:, 0]], r[p[:, 1]])))
 
 
-def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
-           energy_tolerance=1e-4, min_cycles=100):
-    """Run the freeze state for the new fragments in slots ``fresh`` (all born at
-    the current time); returns (cycles, largest overlap / radius left).
+HELD_MASS = 1e30            # kg: an unbroken ball during a freeze (held still)
 
-    Ends when that overlap is below ``tolerance``, or (after ``min_cycles``) when
-    the kinetic energy, past its peak (below half of it), has fallen below
-    ``energy_tolerance`` x the strain energy at the start (nothing moves any
-    more: the fragments are jammed), or at ``max_cycles``. Without the peak the
-    energy rule fired at 100 cycles before the fragments had moved (with every
-    ball at 3e9 kg/m^3 the step is set by the stiff unbroken balls;
-    bed.relaxation_energy at E = 70 GPa: the freeze left the full overlap
-    energy). With it they still do not relax there within the 5,000-cycle cap
-    (docs/performance.md). The rule is a heuristic: any burst of motion that
-    dies down (unbroken balls springing back as gravity and wall loads go)
-    also passes it.
+
+@dataclass
+class FreezeLog:
+    """One freeze: cycles run, how it ended ('relaxed', 'jammed' or 'cycle cap'),
+    the fragments' largest overlap / radius and overlap energy (J, at the real
+    stiffness) at its start and end, the target energy, its step and wall time (s)."""
+    cycles: int = 0
+    end: str = ""
+    overlap_start: float = math.nan
+    overlap_end: float = math.nan
+    energy_start_j: float = math.nan
+    energy_end_j: float = math.nan
+    target_j: float = math.nan
+    dt_s: float = math.nan
+    wall_s: float = 0.0
+
+
+def freeze(sim, fresh, parents_energy, energy_tolerance=1.0, max_cycles=5000, chunk=25,
+           stall_cycles=500):
+    """Run the freeze state for the new fragments in slots ``fresh`` (all born at
+    the current time), whose parents held ``parents_energy`` J of strain energy
+    when they failed; returns a FreezeLog.
+
+    Ends relaxed when the fragments' overlap energy at their real stiffness
+    (Engine.fresh_contacts) is at most ``energy_tolerance`` x ``parents_energy``,
+    jammed when it fell by less than 1 % over the last ``stall_cycles``, or at
+    ``max_cycles``.
     """
+    started = time.perf_counter()
     e = sim.engine
+    youngs = sim.material.youngs_modulus
     saved = e.p.to_numpy(sim.n)
-    scalars = dict(time=sim.time, steps=int(e.steps_done[None]),
+    scalars = dict(time=sim.time, steps=int(e.steps_done[None]), dt=sim.dt,
                    gravity=e.gravity[None].to_numpy(), beta_n=float(e.beta_n[None]),
                    beta_s=float(e.beta_s[None]), alpha=float(e.alpha[None]))
     frozen = {k: v.copy() for k, v in saved.items()}
-    volume = 4.0 / 3.0 * math.pi * frozen["radius"] ** 3
-    frozen["mass"] = FREEZE_DENSITY * volume
+    frozen["mass"][:] = HELD_MASS
+    frozen["mass"][fresh] = FREEZE_DENSITY * 4.0 / 3.0 * math.pi * frozen["radius"][fresh] ** 3
     frozen["inertia"] = 0.4 * frozen["mass"] * frozen["radius"] ** 2
     for name in ("kn", "ks", "kn_wall", "ks_wall"):
         frozen[name][fresh] = FREEZE_STIFFNESS
@@ -95,31 +111,34 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
     e.beta_s[None] = 0.0
     e.alpha[None] = FREEZE_LOCAL_DAMPING
     e.check_breakage[None] = 0
-    act = frozen["active"] == 1
-    stiffest = np.maximum.reduce([frozen[k] for k in ("kn", "ks", "kn_wall", "ks_wall")])
-    e.set_clock(dt=dt_safety * float(np.min(np.sqrt(frozen["mass"][act] / stiffest[act]))))
-    cycles, residual = 0, float("nan")
+    birth = float(saved["birth_time"][fresh[0]])
+    log = FreezeLog(target_j=energy_tolerance * parents_energy)
     try:
         sim._primed = False          # a pair overflow in prime() grows the engine and re-primes
         e.prime()
         sim._check()
-        birth = float(saved["birth_time"][fresh[0]])
-        residual = sim.engine.max_fresh_overlap(birth)
-        start = sim.energy()
-        strain0 = start["strain_pairs"] + start["strain_walls"]
-        peak = 0.0
-        while cycles < max_cycles and residual > tolerance:
-            e = sim.engine           # may have grown
-            e.advance(chunk, sim.serial())
+        e = sim.engine               # may have grown
+        log.dt_s = sim.dt_safety * sim.critical_dt()
+        e.set_clock(dt=log.dt_s)
+        log.overlap_start, log.energy_start_j = map(float, e.fresh_contacts(birth, youngs))
+        log.overlap_end, log.energy_end_j = log.overlap_start, log.energy_start_j
+        history = [log.energy_start_j]
+        while log.energy_end_j > log.target_j:
+            if log.cycles >= max_cycles:
+                log.end = "cycle cap"
+                break
+            back = stall_cycles // chunk
+            if len(history) > back and log.energy_end_j > 0.99 * history[-1 - back]:
+                log.end = "jammed"
+                break
+            sim.engine.advance(chunk, sim.serial())
             sim._check()
-            cycles += chunk
-            residual = sim.engine.max_fresh_overlap(birth)
-            if cycles >= min_cycles:
-                now = sim.energy()
-                ke = now["kinetic"] + now["rotational"]
-                peak = max(peak, ke)
-                if ke <= energy_tolerance * strain0 and ke < 0.5 * peak:
-                    break
+            log.cycles += chunk
+            log.overlap_end, log.energy_end_j = map(
+                float, sim.engine.fresh_contacts(birth, youngs))
+            history.append(log.energy_end_j)
+        else:
+            log.end = "relaxed"
     finally:
         # restore (also when a check fails mid-freeze, so the tables stay true):
         # positions stay relaxed, everything else as before
@@ -127,13 +146,16 @@ def freeze(sim, fresh, tolerance=0.01, max_cycles=5000, chunk=25, dt_safety=0.2,
         relaxed = e.p.to_numpy(sim.n)
         for name in ("mass", "inertia", "kn", "ks", "kn_wall", "ks_wall", "v", "w"):
             relaxed[name] = saved[name]
+        left = (saved["active"] == 1) & (relaxed["active"] == 0)
+        relaxed["exit_time"][left] = scalars["time"]     # exited during the freeze: now
         e.p.from_numpy(relaxed)
         e.walls.frozen[None] = 0
-        e.set_clock(time=scalars["time"], steps=scalars["steps"])
+        e.set_clock(time=scalars["time"], dt=scalars["dt"], steps=scalars["steps"])
         e.gravity[None] = scalars["gravity"].tolist()
         e.beta_n[None] = scalars["beta_n"]
         e.beta_s[None] = scalars["beta_s"]
         e.alpha[None] = scalars["alpha"]
         e.check_breakage[None] = 1
         sim._primed = False
-    return cycles, residual
+        log.wall_s = time.perf_counter() - started
+    return log

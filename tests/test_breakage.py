@@ -100,7 +100,7 @@ def test_hydrostatic_load_never_breaks():
         for sign in (1, -1):
             n = np.zeros(3)
             n[axis] = sign
-            cube.append(walls.Plane(name=f"p{axis}{sign}", point=tuple(-sign * R * n),
+            cube.append(walls.Plane(name=f"p{axis}{sign}", point=tuple(-R * n),
                                     normal=tuple(n), velocity=tuple(speed * n), friction=0.0))
     sim = Simulation(domain=([-0.03] * 3, [0.03] * 3), walls=cube, max_radius=R,
                      gravity=NO_GRAVITY, kernel_mode="serial", breakage=Q_CRITERION)
@@ -183,6 +183,64 @@ def test_breaker_replaces_the_ball_and_relaxes_with_freeze():
     assert len(fresh) == 3 and fresh_overlaps(sim, fresh) <= 0.01
 
 
+def freeze_split(ball_walls=(), neighbours=()):
+    """A ball at rest (no gravity) loaded along z and split with the freeze among
+    ``neighbours`` (centres) and ``ball_walls``; returns (sim, breaker)."""
+    sim = Simulation(domain=([-0.5] * 3, [0.5] * 3), walls=list(ball_walls), max_radius=R,
+                     gravity=NO_GRAVITY, kernel_mode="serial", breakage=Q_CRITERION,
+                     local_damping=True)
+    sim.add_balls([[0, 0, 0]] + list(neighbours), R)
+    sim.prime()
+    sim.engine.stress_sum[0] = np.diag([0.0, 0.0, -1.0]).tolist()   # compression along z
+    b = breakage.Breaker(kind="triple", rng=np.random.default_rng(2), relaxation="freeze",
+                         sigma0_ref=1e12, freeze_max_cycles=20000)
+    b(sim, np.array([0]))
+    return sim, b
+
+
+def test_freeze_holds_the_unbroken_balls_and_ends_relaxed():
+    """relax.freeze holds unbroken balls still (mass 1e30 kg), so its step follows
+    the soft (1e3 N/m), heavy (3e9 kg/m^3) fragments: 0.2 x their 2 / omega_max,
+    far above a real ball's. A ball splitting between two neighbours 0.02 R away
+    ends 'relaxed': its fragments' overlap energy at the real stiffness falls from
+    tens of kJ to the parent's strain energy at failure (0 here: nothing pressed on
+    it), the neighbours do not move, and the event logs cycles, energies and time."""
+    neighbours = [[2.02 * R, 0, 0], [-2.02 * R, 0, 0]]
+    sim, b = freeze_split(neighbours=neighbours)
+    ev, log = b.events[0], b.last_freeze
+    assert ev["freeze_end"] == log.end == "relaxed"
+    assert ev["parent_strain_j"] == 0.0
+    assert ev["freeze_energy_start_j"] > 1e4 and ev["freeze_energy_end_j"] == 0.0
+    assert 0 < ev["freeze_cycles"] < 20000 and ev["freeze_wall_s"] > 0
+    held = sim.balls()
+    held_x = held["x"][held["generation"] == 0]
+    np.testing.assert_allclose(held_x, neighbours, rtol=0, atol=1e-18)
+    m = 2650 * 4 / 3 * math.pi * R ** 3
+    assert log.dt_s > 1e3 * math.sqrt(m / (4 * R * 70e9))
+    assert sim.dt < 1e-5                    # restored: the real step again
+    from taichi_crusher.relax import fresh_overlaps
+    assert fresh_overlaps(sim, np.flatnonzero(held["generation"] == 1)) <= 0.0
+
+
+def test_freeze_without_room_ends_jammed_not_at_the_cap():
+    """In a closed cube of its own size the split's spheres cannot be placed
+    apart (the 84 % and 67 % radius pieces overlap even in opposite corners): the
+    freeze stops as 'jammed' when its overlap energy stops falling, well before
+    the cycle cap, and counts as unrelaxed."""
+    cube = []
+    for axis in range(3):
+        for sign in (1, -1):
+            n = np.zeros(3)
+            n[axis] = sign
+            cube.append(walls.Plane(name=f"p{axis}{sign}", point=tuple(-R * n),
+                                    normal=tuple(n)))
+    sim, b = freeze_split(ball_walls=cube)
+    log = b.last_freeze
+    assert log.end == "jammed" and b.freezes_unrelaxed == 1
+    assert log.cycles < 20000
+    assert 0 < log.energy_end_j < log.energy_start_j
+
+
 def test_expand_regrows_into_free_space_and_never_overlaps():
     """Relaxation 'expand': a fragment whose contact sphere is 0.6 R regrows into
     half its smallest gap each step: one 0.8 R from a plane comes to touch it
@@ -201,6 +259,40 @@ def test_expand_regrows_into_free_space_and_never_overlaps():
     assert seen[-1] == pytest.approx(0.8 * R, rel=1e-6) and seen[0] < seen[-1]
     assert sim.engine.contact_radius_of(1) == pytest.approx(R, rel=1e-12)
     assert np.all(sim.balls()["v"] == 0.0)            # growth pushed nothing
+
+
+@pytest.mark.parametrize("relaxation", ["inscribed", "expand"])
+def test_a_loaded_ball_splits_clear_of_what_it_pressed_on(relaxation):
+    """A ball failing between two platens overlaps both by delta: 'inscribed' and
+    'expand' place its fragments inside the sphere that clears them
+    (Engine.free_radius_of), so no fragment inherits a platen overlap (the 10 %
+    piece sits on the major axis, the load's) and the split leaves no strain
+    energy: the parent's is released, none is added."""
+    sim = Simulation(domain=([-0.03] * 3, [0.03] * 3), max_radius=R, gravity=NO_GRAVITY,
+                     walls=[walls.Plane(name="bottom", point=(0, 0, -0.99 * R), normal=(0, 0, 1)),
+                            walls.Plane(name="top", point=(0, 0, 0.99 * R), normal=(0, 0, -1))],
+                     kernel_mode="serial", breakage=Q_CRITERION, grow=True,
+                     material=Material(youngs_modulus=1e9))
+    sim.add_balls([[0, 0, 0]], R)
+    sim.prime()
+    before = sim.energy()
+    assert before["strain_walls"] > 0
+    assert sim.engine.free_radius_of(0) == pytest.approx(0.99 * R, rel=1e-12)
+    b = breakage.Breaker(kind="triple", rng=np.random.default_rng(2), relaxation=relaxation,
+                         sigma0_ref=1e12)
+    b(sim, np.array([0]))
+    sim.prime()
+    frag = sim.balls()
+    rc = frag["radius"] * (1.0 - frag["shrink"])
+    assert len(rc) == 3
+    assert np.all(np.abs(frag["x"][:, 2]) + rc <= 0.99 * R * (1 + 1e-12))
+    after = sim.energy()
+    assert after["strain_walls"] == 0.0           # siblings touch: round-off only
+    assert after["strain_pairs"] <= 1e-12 * before["strain_walls"]
+    # the 10 % piece lies towards the load (major principal axis): placed in the
+    # parent's whole sphere (scaled up by 1 / 0.99) it would overlap a platen
+    small = int(np.argmin(frag["radius"]))
+    assert (abs(frag["x"][small, 2]) + rc[small]) / 0.99 > 0.99 * R
 
 
 def split_in_free_space(relaxation, grow_speed=1.0, beta=0.11):

@@ -224,7 +224,7 @@ def test_crusher_walls_push_balls_into_the_chamber(name, depth):
 @pytest.mark.slow
 def test_weakest_rock_runs_to_completion(tmp_path):
     """The paper's case with sigma0 = 0.8 MPa (its weakest rock; the fast preset
-    of configs/fast.yaml, grow relaxation) runs to the end without error: massive breakage,
+    of configs/fast.yaml, its relaxation) runs to the end without error: massive breakage,
     feed = product + retained to round-off, nothing larger than the OSS leaves."""
     conf = cfg.load_run_config(os.path.join(os.path.dirname(__file__), "..", "configs",
                                             "fast.yaml"))

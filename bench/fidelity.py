@@ -1,0 +1,198 @@
+"""The paper's findings at its fidelity and with each preset candidate (issue 14).
+
+For each of the paper's six sweeps (CSS, speed, split, sigma0, b, m) its two
+extreme settings run over the same replicate seeds from configs/paper.yaml
+(E = 70 GPa, dt safety 0.2, the default relaxation), once per preset:
+'paper' (no change) and each candidate (E and dt safety changed, e.g. the fast
+preset's E = 5 GPa, dt 0.5); the strength findings also with the paper's freeze
+('paper_freeze'). An effect is the change of a statistic from the first to the
+second setting (means over seeds); it counts only when it exceeds the combined
+seed range (range at the first setting + range at the second). A preset keeps a
+finding when every effect has the same sign as at the paper's fidelity, or both
+are within their scatter, and the sizes agree within the combined ranges.
+
+    python bench/fidelity.py --out results/fidelity --jobs 2
+    python bench/fidelity.py --out results/fidelity --presets paper fast --findings css
+
+Every case goes through the sweep runner (--resume is implied: rerun the same
+command to finish an interrupted table). Writes effects.csv, cases.csv and a
+README generated from them into --out.
+"""
+import argparse
+import os
+import time
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from taichi_crusher import psd as stats, sweep
+from taichi_crusher.io import write_csv, write_text
+from throughput import commit as this_commit
+from throughput import machine
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+#: finding: (key, first setting, second setting, what the paper reports)
+FINDINGS = {
+    "css": ("geometry.css_mm", 12, 18, "larger CSS, coarser product, fewer events"),
+    "speed": ("motion.speed_rpm", 200, 350, "faster, finer product"),
+    "split": ("breakage.split", "triple", "equal", "equal split, coarser (no fines)"),
+    "sigma0": ("breakage.sigma0_ref_mpa", 0.8, 80, "stronger rock, coarser, fewer events"),
+    "b": ("breakage.size_exponent_b", -0.5, -1.7, "larger |b|, less breakage (Fig. 19)"),
+    "m": ("breakage.weibull_modulus", 2.65, 5.0, "larger m, (weakly) less breakage"),
+}
+STRENGTH = ("sigma0", "b", "m")
+PRESETS = {
+    "paper": {},
+    "paper_freeze": {"breakage.relaxation": "freeze"},
+    "fast": {"material.youngs_modulus_gpa": 5, "numerics.dt_safety": 0.5},
+    "E10_dt05": {"material.youngs_modulus_gpa": 10, "numerics.dt_safety": 0.5},
+    "E20_dt05": {"material.youngs_modulus_gpa": 20, "numerics.dt_safety": 0.5},
+}
+STATS = ("P50_mm", "P80_mm", "passing_8mm", "passing_finest", "events")
+
+
+def run_case_set(preset, finding, seeds, out, jobs):
+    key, lo, hi, _ = FINDINGS[finding]
+    name = f"{preset}_{finding}"
+    path = os.path.join(out, f"{name}.sweep.yaml")
+    spec = {"base": os.path.relpath(os.path.join(ROOT, "configs", "paper.yaml"), out),
+            "axes": {key: [lo, hi]}, "seeds": list(seeds),
+            "set": {"numerics.kernel_mode": "serial", **PRESETS[preset]}}
+    os.makedirs(out, exist_ok=True)
+    with open(path, "w") as fh:
+        yaml.safe_dump(spec, fh, sort_keys=False)
+    sweep.run(sweep.Sweep(path), os.path.join(out, name), jobs=jobs, resume=True, progress=False)
+
+
+def cases(out, preset, finding, finest):
+    """One row per case: setting, seed, outcome and the statistics from product.csv."""
+    key = FINDINGS[finding][0]
+    folder = os.path.join(out, f"{preset}_{finding}")
+    s = pd.read_csv(os.path.join(folder, "summary.csv"))
+    rows = []
+    for _, r in s.iterrows():
+        prod = pd.read_csv(os.path.join(folder, "cases", r["case"], "product.csv"))
+        d, m = prod["diameter_mm"].to_numpy(), prod["mass_kg"].to_numpy()
+        ok = not str(r["stop_reason"]).startswith("error")
+        rows.append(dict(preset=preset, finding=finding, setting=r[key], seed=r["seed"],
+                         finished=ok, P50_mm=r["P50_mm"], P80_mm=r["P80_mm"],
+                         passing_8mm=float(stats.passing(d, m, [8.0])[0]) if len(d) else np.nan,
+                         passing_finest=float(stats.passing(d, m, [finest])[0])
+                         if len(d) else np.nan,
+                         events=r["breakage_events"], cpu_s=r["cpu_time_s"]))
+    return pd.DataFrame(rows)
+
+
+def effects(table):
+    """Per preset and finding: each statistic's change from the first setting to
+    the second (means over finished seeds) and the combined seed range."""
+    rows = []
+    for (preset, finding), g in table.groupby(["preset", "finding"], sort=False):
+        key, lo, hi, _ = FINDINGS[finding]
+        a = g[(g["setting"].astype(str) == str(lo)) & g["finished"]]
+        b = g[(g["setting"].astype(str) == str(hi)) & g["finished"]]
+        row = dict(preset=preset, finding=finding, change=f"{key} {lo} -> {hi}",
+                   seeds=f"{len(a)}+{len(b)}", failed=int((~g["finished"]).sum()),
+                   cpu_s_per_case=g["cpu_s"].mean())
+        for col in STATS:
+            row[col] = b[col].mean() - a[col].mean()
+            row[f"{col}_scatter"] = np.ptp(a[col]) + np.ptp(b[col]) if len(a) and len(b) \
+                else np.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def verdicts(eff):
+    """Per candidate preset and finding: does it keep every effect of 'paper'?"""
+    rows = []
+    ref = eff[eff["preset"] == "paper"].set_index("finding")
+    for _, r in eff[eff["preset"] != "paper"].iterrows():
+        if r["finding"] not in ref.index:
+            continue
+        p = ref.loc[r["finding"]]
+        keeps = []
+        for col in STATS:
+            real_p = abs(p[col]) > p[f"{col}_scatter"]
+            real_c = abs(r[col]) > r[f"{col}_scatter"]
+            same_sign = np.sign(p[col]) == np.sign(r[col]) or not (real_p or real_c)
+            size = abs(r[col] - p[col]) <= p[f"{col}_scatter"] + r[f"{col}_scatter"]
+            keeps.append(bool(same_sign and size))
+        rows.append(dict(preset=r["preset"], finding=r["finding"],
+                         **{f"keeps_{c}": k for c, k in zip(STATS, keeps)},
+                         keeps_all=all(keeps)))
+    return pd.DataFrame(rows)
+
+
+def fmt(v):
+    if isinstance(v, (float, np.floating)):
+        return "" if np.isnan(v) else f"{v:.3g}"
+    return str(v)
+
+
+def md(df, cols):
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for _, r in df.iterrows()]
+    return "\n".join(lines)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--out", required=True)
+    p.add_argument("--presets", nargs="+", default=["paper", "paper_freeze", "fast"],
+                   choices=list(PRESETS))
+    p.add_argument("--findings", nargs="+", default=list(FINDINGS), choices=list(FINDINGS))
+    p.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3])
+    p.add_argument("--finest-mm", type=float, default=4.0,
+                   help="the fine sieve reported beside 8 mm (the finest one that carries "
+                        "mass at the paper's fidelity)")
+    p.add_argument("--jobs", type=int, default=1)
+    p.add_argument("--compare-only", action="store_true")
+    args = p.parse_args()
+    started = time.time()
+    plan = [(pr, f) for pr in args.presets for f in args.findings
+            if pr != "paper_freeze" or f in STRENGTH]
+    if not args.compare_only:
+        for preset, finding in plan:
+            run_case_set(preset, finding, args.seeds, args.out, args.jobs)
+            print(f"{preset} {finding}: done", flush=True)
+    table = pd.concat([cases(args.out, pr, f, args.finest_mm) for pr, f in plan
+                       if os.path.exists(os.path.join(args.out, f"{pr}_{f}", "summary.csv"))],
+                      ignore_index=True)
+    eff = effects(table)
+    ver = verdicts(eff)
+    write_csv(table, os.path.join(args.out, "cases.csv"))
+    write_csv(eff, os.path.join(args.out, "effects.csv"))
+    write_csv(ver, os.path.join(args.out, "verdicts.csv"))
+    print(eff.to_string(index=False))
+    cols = ["preset", "finding", "change", "seeds", "failed"]
+    for c in STATS:
+        cols += [c, f"{c}_scatter"]
+    text = f"""# The paper's findings at its fidelity and with preset candidates
+
+Made by `python bench/fidelity.py --out {args.out} --presets {' '.join(args.presets)}
+--findings {' '.join(args.findings)} --seeds {' '.join(map(str, args.seeds))} --jobs {args.jobs}`
+at commit {this_commit()} ({time.time() - started:.0f} s wall for this call; machine: {machine()}).
+Base: configs/paper.yaml (E = 70 GPa, dt safety 0.2, default relaxation); presets:
+{'; '.join(f"{k}: {v or 'none'}" for k, v in PRESETS.items() if k in args.presets)}.
+
+Effect = mean at the second setting - mean at the first, over finished seeds; scatter =
+seed range at the first + seed range at the second. passing_* in % of the product mass;
+passing_finest at {args.finest_mm} mm.
+
+{md(eff, cols)}
+
+## Does each preset keep the paper-fidelity effect?
+
+Same sign (or both within their scatter) and sizes within the combined scatter.
+
+{md(ver, list(ver.columns)) if len(ver) else 'no candidate run yet'}
+
+cases.csv has every case (setting, seed, finished, statistics, CPU time).
+"""
+    write_text(text, os.path.join(args.out, "README.md"))
+
+
+if __name__ == "__main__":
+    main()

@@ -57,10 +57,29 @@ def run_method(name, base_set, seeds, out, jobs):
     sweep.run(sweep.Sweep(path), os.path.join(out, name), jobs=jobs, resume=True, progress=False)
 
 
-def per_case(out, name):
-    """One row per finished case: the summary's statistics and the fines from product.csv."""
+def load_summary(out, name):
+    """The method's sweep summary; for a sweep stopped before its end (no summary.csv),
+    the summaries of the cases that finished (seed from each case's config), else None."""
     folder = os.path.join(out, name)
-    s = pd.read_csv(os.path.join(folder, "summary.csv"))
+    path = os.path.join(folder, "summary.csv")
+    if os.path.exists(path):
+        return pd.read_csv(path)
+    rows = []
+    for case in sorted(os.listdir(os.path.join(folder, "cases"))
+                       if os.path.isdir(os.path.join(folder, "cases")) else []):
+        one = os.path.join(folder, "cases", case, "summary.csv")
+        if os.path.exists(one):
+            with open(os.path.join(folder, "cases", case, "config_resolved.yaml")) as fh:
+                seed = yaml.safe_load(fh)["feed"]["seed"]
+            rows.append(pd.read_csv(one).assign(case=case, seed=seed))
+    return pd.concat(rows, ignore_index=True) if rows else None
+
+
+def per_case(out, name):
+    """One row per finished case: the summary's statistics and the fines from product.csv;
+    the number of failed cases, of all cases, and the mean CPU time of all cases."""
+    folder = os.path.join(out, name)
+    s = load_summary(out, name)
     rows = []
     for _, r in s[~sweep.failed(s)].iterrows():
         prod = pd.read_csv(os.path.join(folder, "cases", r["case"], "product.csv"))
@@ -70,25 +89,30 @@ def per_case(out, name):
                          passing_5p6mm=float(stats.passing(d, m, [5.6])[0]),
                          smallest_mm=float(d.min()), events=r["breakage_events"],
                          cpu_s=r["cpu_time_s"], wall_s=r["wall_time_s"]))
-    return pd.DataFrame(rows), int(sweep.failed(s).sum()), len(s)
+    columns = ["case", *STATS, "cpu_s", "wall_s"]
+    return pd.DataFrame(rows, columns=columns), int(sweep.failed(s).sum()), len(s), \
+        float(s["cpu_time_s"].mean())
 
 
 def freeze_cases(out, name):
     """One row per case of a freeze method, finished or not: how far it got and
-    what its freezes did (one freeze per breakage pass: events of one time)."""
+    what its freezes did."""
     folder = os.path.join(out, name)
-    s = pd.read_csv(os.path.join(folder, "summary.csv"))
+    s = load_summary(out, name)
     rows = []
     for _, r in s.iterrows():
         ev = pd.read_csv(os.path.join(folder, "cases", r["case"], "events.csv"))
-        per = ev.groupby("time_s").agg(end=("freeze_end", "first"),
+        # one freeze per breakage pass; several passes can share a time (fragments that
+        # reach their strength when the pass re-primes break at once): the freeze's
+        # starting energy tells them apart
+        per = ev.groupby(["time_s", "freeze_energy_start_j"]).agg(end=("freeze_end", "first"),
                                        cycles=("freeze_cycles", "first"),
                                        start_j=("freeze_energy_start_j", "first"),
                                        left_j=("freeze_energy_end_j", "first"),
                                        parents_j=("parent_strain_j", "sum"),
                                        parents=("parent_id", "size"))
         unrelaxed = per[per["end"] != "relaxed"]
-        first = unrelaxed.index.min() if len(unrelaxed) else np.nan
+        first = unrelaxed.index.get_level_values(0).min() if len(unrelaxed) else np.nan
         stop = str(r["stop_reason"])
         rows.append(dict(
             case=r["case"], seed=r["seed"],
@@ -122,6 +146,7 @@ def main():
     p.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3])
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--compare-only", action="store_true")
+    p.add_argument("--note", default="", help="a paragraph for the README (how the runs went)")
     args = p.parse_args()
     base_set = dict((k, value(v)) for k, v in (kv.split("=", 1) for kv in args.set))
     started = time.time()
@@ -131,13 +156,12 @@ def main():
             print(f"{name}: done", flush=True)
     rows, cases = [], {}
     for name in args.methods:
-        if not os.path.exists(os.path.join(args.out, name, "summary.csv")):
+        if load_summary(args.out, name) is None:
             continue
-        c, failed, n = per_case(args.out, name)
+        c, failed, n, cpu = per_case(args.out, name)
         cases[name] = c
         row = dict(method=name, settings=", ".join(f"{k}={v}" for k, v in METHODS[name].items()),
-                   seeds=n, failed=failed, cpu_s_per_case=c["cpu_s"].mean(),
-                   wall_s_per_case=c["wall_s"].mean())
+                   seeds=n, failed=failed, cpu_s_per_case=cpu)
         for col in STATS:
             row[col] = c[col].mean()
             row[f"{col}_range"] = np.ptp(c[col]) if len(c) else np.nan
@@ -158,7 +182,7 @@ def main():
     freezes = pd.concat([freeze_cases(args.out, name).assign(method=name)
                          for name in args.methods
                          if METHODS[name]["breakage.relaxation"] == "freeze"
-                         and os.path.exists(os.path.join(args.out, name, "summary.csv"))]
+                         and load_summary(args.out, name) is not None]
                         or [pd.DataFrame()], ignore_index=True)
     E = float(base_set.get("material.youngs_modulus_gpa", 70.0)) * 1e9
     energy = []
@@ -232,7 +256,7 @@ the strain energy their parents held when they failed; jammed when it stops fall
 
 relaxation.csv, knob.csv and energy.csv hold these tables; each method's sweep is in its
 folder (rerun the command to resume).
-"""
+{chr(10) + args.note + chr(10) if args.note else ''}"""
     write_text(text, os.path.join(args.out, "README.md"))
 
 

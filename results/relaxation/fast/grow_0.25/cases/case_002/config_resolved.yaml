@@ -39,9 +39,8 @@ breakage:
   weibull_modulus: 2.65
   d_min_mm: 4.0
   relaxation: grow
-  freeze_tolerance: 0.01
   freeze_max_cycles: 5000
-  freeze_energy_tolerance: 0.0001
+  freeze_energy_tolerance: 1.0
   grow_speed_m_s: 0.25
   seed: 3
 numerics:
@@ -51,7 +50,7 @@ numerics:
   kernel_mode: serial
   arch: cpu
   precision: f64
-  threads: 1
+  threads: null
   max_speed_m_s: 50.0
 settle:
   max_time_s: 0.3

@@ -77,15 +77,15 @@ def main():
     rebuilds = {name: 0 for name in VARIANTS}
     for _ in range(args.repeats):                           # interleaved: the machine drifts
         for name, sim in sims.items():
-            r0 = int(sim.engine.rebuilds[None])
+            r0 = sim.rebuilds
             t0 = time.process_time()
             sim.run(steps=args.steps)
             best[name] = min(best[name], time.process_time() - t0)
-            rebuilds[name] += int(sim.engine.rebuilds[None]) - r0
+            rebuilds[name] += sim.rebuilds - r0
     rows = [dict(variant=name, n=args.n, steps=args.steps, repeats=args.repeats,
                  us_per_step=1e6 * best[name] / args.steps,
                  rebuilds_per_step=rebuilds[name] / (args.repeats * args.steps),
-                 contacts_per_ball=2 * sim.engine.contact_count() / args.n)
+                 contacts_per_ball=2 * sim.contact_count() / args.n)
             for name, sim in sims.items()]
     table = pd.DataFrame(rows)
     table["ratio_to_baseline"] = table["us_per_step"] / table["us_per_step"].iloc[0]

@@ -72,8 +72,8 @@ def worker(args):
     sim.run(steps=steps)
     wall = time.perf_counter() - t0
     print(json.dumps(dict(us_per_step=wall / steps * 1e6, Mps=args.n * steps / wall / 1e6,
-                          contacts_per_particle=2 * sim.engine.contact_count() / args.n,
-                          rebuilds=int(sim.engine.rebuilds[None]))))
+                          contacts_per_particle=2 * sim.contact_count() / args.n,
+                          rebuilds=sim.rebuilds)))
 
 
 def run_worker(args, n, state, mode, threads, order, subset=None):

@@ -14,7 +14,6 @@ import time as wallclock
 import numpy as np
 
 from . import breakage, feed, walls
-from .engine import Q_CRITERION
 from .simulation import Contact, Material, Simulation
 
 
@@ -41,9 +40,8 @@ def crush_bed(n=300, d_range=(0.010, 0.016), box=0.1, youngs_modulus=1e8, platen
     sim = Simulation(domain=([-margin] * 3, [box + margin, box + margin, height + margin]),
                      walls=wall_list,
                      max_radius=d_range[1] / 2, material=Material(youngs_modulus=youngs_modulus),
-                     contact=Contact(), capacity=max(8 * n, 4096), breakage=Q_CRITERION,
-                     local_damping=relaxation == "freeze",
-                     grow=relaxation in breakage.SCALED_CONTACTS, kernel_mode=kernel_mode)
+                     contact=Contact(), capacity=max(8 * n, 4096), kernel_mode=kernel_mode,
+                     **breakage.engine_switches(relaxation))
     breaker = breakage.Breaker(kind=split, sigma0_ref=sigma0_ref, d0=d0, b=b, m=m, d_min=d_min,
                                relaxation=relaxation, grow_speed=grow_speed,
                                rng=np.random.default_rng(seed + 1))
@@ -55,7 +53,7 @@ def crush_bed(n=300, d_range=(0.010, 0.016), box=0.1, youngs_modulus=1e8, platen
     while sim.time < t_end - 1e-12:
         sim.run(duration=min(report_every, t_end - sim.time), on_breakage=breaker)
         dts.append(sim.dt)
-        balls = int(np.sum(sim.engine.p.to_numpy(sim.n)["active"]))
+        balls = len(sim.balls()["mass"])
         if progress:
             progress(f"t = {sim.time:.4f} s  balls {balls}  events {len(breaker.events)}")
         if max_events is not None and len(breaker.events) >= max_events:
@@ -117,24 +115,21 @@ def relaxation_energy(relaxation, youngs_modulus=70e9, n=60, d_range=(0.012, 0.0
                      walls=walls.box([0.0] * 3, [box, box, height], friction=0.0),
                      max_radius=d_range[1] / 2, material=Material(youngs_modulus=youngs_modulus),
                      contact=Contact(damping_ratio=0.5, friction=0.0), capacity=4 * n,
-                     breakage=Q_CRITERION, kernel_mode="serial",
-                     local_damping=relaxation == "freeze",
-                     grow=relaxation in breakage.SCALED_CONTACTS)
+                     kernel_mode="serial", **breakage.engine_switches(relaxation))
     breaker = breakage.Breaker(kind=split, relaxation=relaxation, grow_speed=grow_speed,
                                sigma0_ref=1e15, rng=np.random.default_rng(seed + 1))
     sim.add_balls(x, d / 2)                      # strength 0: nothing breaks by itself
     sim.run(duration=settle_time)
-    sim.engine.gravity[None] = [0.0, 0.0, 0.0]
+    sim.set_gravity((0.0, 0.0, 0.0))
     sim.run(duration=settle_time / 3)
-    sim.engine.beta_n[None] = 0.0
-    sim.engine.beta_s[None] = 0.0
+    sim.set_damping(normal=0.0, shear=0.0)
     sim.prime()
     e0 = sim.energy()
     balls = sim.balls()
     centre = balls["x"].mean(axis=0)
     slot = int(np.argmin(np.linalg.norm(balls["x"] - centre, axis=1)))
     r = float(balls["radius"][slot])
-    sim.engine.stress_sum[slot] = np.diag([0.0, 0.0, -1.0]).tolist()
+    sim.set_stress_sum(slot, np.diag([0.0, 0.0, -1.0]))
     breaker(sim, np.array([slot]))
     sim.prime()
     e_split = sim.energy()

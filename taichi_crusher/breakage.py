@@ -24,6 +24,8 @@ import math
 import numpy as np
 
 RELAXATIONS = ("expand", "inscribed", "grow", "freeze", "none")
+SPLITS = ("triple", "equal")
+DEFAULT_SEED = 7    # of strengths and split axes (BreakageConfig.seed)
 GROW_START = 0.25   # contact radius / radius at birth: siblings disjoint needs <= 0.29 (triple)
 TRIPLE_FRACTIONS = (0.6, 0.3, 0.1)
 EQUAL_FRACTIONS = (0.5, 0.5)
@@ -32,6 +34,20 @@ EQUAL_FRACTIONS = (0.5, 0.5)
 SCALED_CONTACTS = ("expand", "inscribed", "grow")
 PLATEN_Q_FACTOR = 2.0 * math.sqrt(2.0) / math.pi      # q = 0.9003 F / d^2
 Q_OVER_SIGMA = 0.9                                   # paper: q = 0.9 sigma
+#: criteria the engine compiles in (Simulation(breakage=...)): none, q >= 0.9 sigma_s,
+#: largest contact force >= sigma_s d^2
+NO_BREAKAGE, Q_CRITERION, FORCE_CRITERION = 0, 1, 2
+CRITERIA = {"q": Q_CRITERION, "contact_force": FORCE_CRITERION}
+
+
+def engine_switches(relaxation="expand", criterion="q", enabled=True):
+    """Simulation keyword arguments that compile in what a breakage model needs:
+    its criterion, local damping (the freeze) and scaled contact radii (expand,
+    inscribed, grow)."""
+    if not enabled:
+        return dict(breakage=NO_BREAKAGE, local_damping=False, grow=False)
+    return dict(breakage=CRITERIA[criterion], local_damping=relaxation == "freeze",
+                grow=relaxation in SCALED_CONTACTS)
 
 
 def size_scaled_sigma0(d, sigma0_ref, d0, b):
@@ -160,7 +176,7 @@ class Breaker:
     def __init__(self, kind="triple", sigma0_ref=18.2e6, d0=0.028, b=-1.1, m=2.65, d_min=0.004,
                  relaxation="expand", rng=None, freeze_max_cycles=5000,
                  grow_speed=0.5, freeze_energy_tolerance=1.0):
-        if kind not in ("triple", "equal"):
+        if kind not in SPLITS:
             raise ValueError(f"breakage.split must be triple or equal, got {kind!r}")
         if relaxation not in RELAXATIONS:
             raise ValueError(f"breakage.relaxation must be one of {RELAXATIONS}, "
@@ -168,7 +184,7 @@ class Breaker:
         self.kind = kind
         self.params = dict(sigma0_ref=sigma0_ref, d0=d0, b=b, m=m, d_min=d_min)
         self.relaxation = relaxation
-        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.rng = rng if rng is not None else np.random.default_rng(DEFAULT_SEED)
         self.freeze_max_cycles = freeze_max_cycles
         self.grow_speed = float(grow_speed)
         self.freeze_energy_tolerance = float(freeze_energy_tolerance)
@@ -185,29 +201,28 @@ class Breaker:
 
     def __call__(self, sim, slots):
         """on_breakage handler for Simulation.run."""
-        e = sim.engine
         if self.relaxation == "expand":
-            e.regrow[None] = 1
-        data = e.p.to_numpy(sim.n)
+            sim.set_regrow(True)
+        data = sim.all_balls()
         new = {k: [] for k in ("x", "radius", "mass", "v", "w", "generation", "grow0", "shrink")}
         t = sim.time
         parents = []
         for slot in slots:
             r = float(data["radius"][slot])
-            sigma = e.stress_of(int(slot)).to_numpy()
-            strain = float(e.strain_energy_of(int(slot)))
+            sigma = sim.ball_stress(slot)
+            strain = sim.strain_energy(slot)
             s1, s2, s3, n3, n1 = principal(sigma, self.rng, major=True)
             centres, radii, masses = split(self.kind, data["x"][slot], r, data["mass"][slot], n3)
             k = len(radii)
             # the parent's contact sphere now, relative to its radius (1 but for
             # growing or inscribed fragments): the fragments go inside it
-            g = e.contact_radius_of(int(slot)) / r if e.grow else 1.0
+            g = sim.contact_radius(slot) / r if sim.scaled_contacts else 1.0
             if self.relaxation in ("inscribed", "expand"):
                 # and clear of the neighbours and walls it pressed on when it failed:
                 # a fragment placed against the parent's surface would inherit that
                 # contact's overlap, and the 10 % piece (on the major axis, where the
                 # load came from) be shot out with the parent's strain energy
-                g = min(g, e.free_radius_of(int(slot)) / r)
+                g = min(g, sim.free_radius(slot) / r)
                 s, axial, radial = inscribed_layout(self.kind)
                 centres = data["x"][slot] + g * r * (axial[:, None] * n3[None, :]
                                                      + radial[:, None] * n1[None, :])
@@ -242,7 +257,7 @@ class Breaker:
                               mass=arrays["mass"], generation=arrays["generation"],
                               strength=self.strengths(2 * arrays["radius"]), extra=extra,
                               replace=slots)
-        idents = sim.engine.p.ident.to_numpy()[fresh]
+        idents = sim.all_balls()["ident"][fresh]
         start = 0
         for ev in parents:
             k = ev["n_fragments"]

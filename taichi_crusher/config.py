@@ -16,6 +16,11 @@ import typing
 
 import yaml
 
+from .breakage import CRITERIA, DEFAULT_SEED, RELAXATIONS, SPLITS
+from .geometry import ECCENTRIC_OFFSETS, SPIN_MODES
+
+KERNEL_MODES = ("auto", "serial", "parallel")
+
 
 class ConfigError(ValueError):
     """A configuration problem; the message names the key."""
@@ -206,6 +211,11 @@ class MaterialConfig:
                                      doc="Young's modulus E; ball kn = 4 R E (Table 4)")
     stiffness_ratio: float = spec(1.0, "", lo=0, lo_open=True, doc="ks / kn of a ball")
 
+    def model(self):
+        """The simulation's Material (SI: kg/m^3, Pa)."""
+        from .simulation import Material
+        return Material(self.density, self.youngs_modulus_gpa * 1e9, self.stiffness_ratio)
+
 
 @dataclass(frozen=True)
 class ContactConfig:
@@ -217,6 +227,12 @@ class ContactConfig:
     local_damping: float = spec(0.0, "", lo=0, hi=1, hi_open=True,
                                 doc="Cundall local damping alpha (0: off)")
 
+    def model(self):
+        """The simulation's Contact (ball-ball damping, friction, local damping)."""
+        from .simulation import Contact
+        return Contact(damping_ratio=self.damping_ratio, friction=self.friction,
+                       local_damping=self.local_damping)
+
 
 @dataclass(frozen=True)
 class NumericsConfig:
@@ -227,7 +243,7 @@ class NumericsConfig:
                                 "omega_max from every ball's contacts, rotation included")
     skin_ratio: float = spec(0.2, "", lo=0, lo_open=True,
                              doc="Verlet skin as a fraction of the largest radius")
-    kernel_mode: str = spec("auto", choices=("auto", "serial", "parallel"),
+    kernel_mode: str = spec("auto", choices=KERNEL_MODES,
                             doc="serial-fused launches, parallel ones, or pick by ball count")
     arch: str = spec("cpu", choices=("cpu", "cuda", "vulkan", "metal", "gpu"), doc="Taichi backend")
     precision: str = spec("f64", choices=("f64", "f32"), doc="floating point precision")
@@ -346,7 +362,7 @@ class GeometryConfig:
                                           "cone angle): docs/geometry.md)")
     parallel_length_mm: float = spec(50.0, "mm", lo=0, lo_open=True, doc="parallel zone length")
     mantle_bottom_diameter_mm: float = spec(300.0, "mm", lo=0, lo_open=True, doc="Dc")
-    eccentric_offset: str = spec("s", choices=("s", "s/2"),
+    eccentric_offset: str = spec("s", choices=ECCENTRIC_OFFSETS,
                                  doc="offset of the mantle bottom centre: s (Table 2) or s/2 (text)")
 
     def params(self):
@@ -433,8 +449,9 @@ def _built_geometry(params):
 @dataclass(frozen=True)
 class MotionConfig:
     speed_rpm: float = spec(300.0, "rpm", lo=0, doc="eccentric speed")
-    spin: str = spec("paper", choices=("paper", "none", "given"),
-                     doc="mantle spin: Eq. 1 rolling head, none, or spin_rpm")
+    spin: str = spec("paper", choices=SPIN_MODES,
+                     doc="mantle spin: Eq. 1 (paper), none, spin_rpm (given), or a head "
+                         "rolling without slip at the eccentric_offset in use (rolling)")
     spin_rpm: float = spec(0.0, "rpm", doc="spin relative to the gyrating frame when spin = given")
 
 
@@ -490,16 +507,16 @@ class CrusherFeedConfig(BallFeedConfig):
 class BreakageConfig:
     """Particle replacement (physics.md §2-4; Table 4 defaults)."""
     enabled: bool = spec(True, doc="break balls that reach their strength")
-    criterion: str = spec("q", choices=("q", "contact_force"),
+    criterion: str = spec("q", choices=tuple(CRITERIA),
                           doc="q >= 0.9 sigma_s (paper) or max contact force >= sigma_s d^2")
-    split: str = spec("triple", choices=("triple", "equal"), doc="breakage function")
+    split: str = spec("triple", choices=SPLITS, doc="breakage function")
     sigma0_ref_mpa: float = spec(18.2, "MPa", lo=0, lo_open=True, doc="37 % strength at d0")
     d0_mm: float = spec(28.0, "mm", lo=0, lo_open=True, doc="reference size of sigma0_ref")
     size_exponent_b: float = spec(-1.1, "", lo=-10, hi=10, doc="size effect sigma0 ~ d^b")
     weibull_modulus: float = spec(2.65, "", lo=0, lo_open=True, hi=100,
                                   doc="Weibull modulus m (Table 4: 2.65; text: 2.95)")
     d_min_mm: float = spec(4.0, "mm", lo=0, doc="comminution limit: smaller balls never break")
-    relaxation: str = spec("expand", choices=("expand", "inscribed", "grow", "freeze", "none"),
+    relaxation: str = spec("expand", choices=RELAXATIONS,
                            doc="how fragment overlaps are relaxed: fragments inscribed in "
                                "their parent without overlap (mass kept, contact sphere "
                                "smaller) that regrow into free space (expand) or stay "
@@ -514,7 +531,24 @@ class BreakageConfig:
     grow_speed_m_s: float = spec(0.5, "m/s", lo=0, lo_open=True,
                                  doc="relaxation grow: speed at which a fragment's contact "
                                      "radius grows to its radius")
-    seed: int = spec(7, "", lo=0, doc="random seed of strengths and split axes")
+    seed: int = spec(DEFAULT_SEED, "", lo=0, doc="random seed of strengths and split axes")
+
+    def engine_switches(self):
+        """Simulation keyword arguments compiling in what this model needs."""
+        from .breakage import engine_switches
+        return engine_switches(self.relaxation, self.criterion, self.enabled)
+
+    def breaker(self):
+        """The Breaker of this model (SI: Pa, m), or None when breakage is off."""
+        if not self.enabled:
+            return None
+        import numpy as np
+        from .breakage import Breaker
+        return Breaker(kind=self.split, sigma0_ref=self.sigma0_ref_mpa * 1e6, d0=self.d0_mm * 1e-3,
+                       b=self.size_exponent_b, m=self.weibull_modulus, d_min=self.d_min_mm * 1e-3,
+                       relaxation=self.relaxation, rng=np.random.default_rng(self.seed),
+                       freeze_max_cycles=self.freeze_max_cycles, grow_speed=self.grow_speed_m_s,
+                       freeze_energy_tolerance=self.freeze_energy_tolerance)
 
 
 @dataclass(frozen=True)

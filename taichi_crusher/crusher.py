@@ -36,9 +36,8 @@ import numpy as np
 import pandas as pd
 
 from . import config as cfg
-from . import breakage, feed, geometry, io, psd as stats, runtime, snapshot, walls
-from .engine import FORCE_CRITERION, NO_BREAKAGE, Q_CRITERION
-from .simulation import Contact, Material, Simulation, SimulationError
+from . import feed, geometry, io, machine, psd as stats, runtime, snapshot
+from .simulation import Simulation, SimulationError
 
 RPM = 2.0 * math.pi / 60.0
 EVENT_COLUMNS = ["time_s", "parent_id", "diameter_mm", "q_pa", "strength_pa", "x_m", "y_m", "z_m",
@@ -58,75 +57,24 @@ def build(conf: cfg.CrusherConfig):
     motion = geo.mantle_motion(w_ecc, w_spin)
     c = conf.contact
     bc = conf.breakage
-    d_max = conf.feed.d_max_mm * 1e-3
-    r_bot, z_bot = (float(v) for v in geo.concave_profile[0])
-    r_house = r_bot + 2 * d_max           # the housing around the chamber (below)
-    wall_list = []
-    for wp in geometry.revolution_walls(geo):
-        kw = wp.revolution_kwargs()
-        if wp.name == "concave":
-            # a flange from the concave's bottom rim out to the housing closes the space
-            # behind the concave: a ball thrown out of the discharge cannot get behind
-            # the one-sided concave (which would push it through with overlap r + depth)
-            kw["profile"] = [(r_house, z_bot)] + kw["profile"]
-        if wp.moving:
-            kw["gyration"] = walls.Gyration(pivot=motion["pivot"], h=motion["h"],
-                                            gamma=motion["gamma"], w_ecc=w_ecc, w_spin=w_spin,
-                                            phase=motion["phase"], t_start=math.inf)
-        wall_list.append(walls.Revolution(kn=c.wall_stiffness, friction=c.wall_friction, **kw))
-
     d, x = feed.crusher_feed(conf.feed.n, conf.feed.d_min_mm * 1e-3, conf.feed.d_max_mm * 1e-3,
                              conf.feed.seed, geo)
-    # Discharge: below the concave's bottom rim balls still travel outwards down the
-    # 45-degree mantle and fly on; the domain reaches well past the rim so that they
-    # cross the exit plane inside it. The one-sided walls, the bin's lid and the
-    # housing keep every ball in the machine, so any ball below the exit plane is
-    # product.
-    r_open = r_bot + (z_bot - geo.exit_z) + 2 * d.max() + 0.1
-    reach = max(r_open, float(np.max(np.abs(geo.box_lo[:2]))), float(np.max(geo.box_hi[:2])))
-    reach += d.max()
-    lo = (-reach, -reach, min(float(geo.box_lo[2]), geo.exit_z - 2 * d.max()))
-    # headroom above the bin: balls nudged upwards there (a fragment growing into
-    # place pushes its neighbours) fall back instead of leaving the domain
-    hi = (reach, reach, float(geo.box_hi[2]) + 0.2)
-    # the rest of the machine: a lid on the feed bin (a full hopper above it) and a
-    # housing around the chamber, from below the exit plane to the concave top, so
-    # balls thrown upwards in the bin or sideways out of the discharge stay in the
-    # machine and fall to the exit plane
-    wall_list.append(walls.Plane(name="lid", point=(0.0, 0.0, geo.z_top + geo.bin_height),
-                                 normal=(0.0, 0.0, -1.0), kn=c.wall_stiffness,
-                                 friction=c.wall_friction))
-    wall_list.append(walls.Revolution(
-        name="housing", profile=[(r_house, lo[2]), (r_house, geo.z_top)], side=1,
-        kn=c.wall_stiffness, friction=c.wall_friction))
+    lo, hi, exit_radius = machine.domain(geo, d.max())
+    wall_list = machine.machine_walls(geo, motion, w_ecc, w_spin, c,
+                                      conf.feed.d_max_mm * 1e-3, bottom=lo[2])
     sim = Simulation(
         domain=(lo, hi), walls=wall_list, max_radius=d.max() / 2,
-        material=Material(conf.material.density, conf.material.youngs_modulus_gpa * 1e9,
-                          conf.material.stiffness_ratio),
-        contact=Contact(damping_ratio=c.damping_ratio, friction=c.friction,
-                        local_damping=c.local_damping),
-        dt=n.dt, dt_safety=n.dt_safety, skin_ratio=n.skin_ratio, kernel_mode=n.kernel_mode,
+        material=conf.material.model(), contact=c.model(), dt=n.dt, dt_safety=n.dt_safety,
+        skin_ratio=n.skin_ratio, kernel_mode=n.kernel_mode,
         # fragments multiply the ball count; growing past the capacity recompiles the
         # kernels (seconds), so start with room for a few generations
         capacity=max(8 * conf.feed.n, 4096) if bc.enabled else conf.feed.n,
-        breakage=NO_BREAKAGE if not bc.enabled else
-        (Q_CRITERION if bc.criterion == "q" else FORCE_CRITERION),
-        local_damping=bc.enabled and bc.relaxation == "freeze",
-        grow=bc.enabled and bc.relaxation in breakage.SCALED_CONTACTS)
-    breaker = None
-    strength = None
-    if bc.enabled:
-        breaker = breakage.Breaker(
-            kind=bc.split, sigma0_ref=bc.sigma0_ref_mpa * 1e6, d0=bc.d0_mm * 1e-3,
-            b=bc.size_exponent_b, m=bc.weibull_modulus, d_min=bc.d_min_mm * 1e-3,
-            relaxation=bc.relaxation, rng=np.random.default_rng(bc.seed),
-            freeze_max_cycles=bc.freeze_max_cycles,
-            grow_speed=bc.grow_speed_m_s, freeze_energy_tolerance=bc.freeze_energy_tolerance)
-        strength = breaker.strengths(d)
+        **bc.engine_switches())
+    breaker = bc.breaker()
+    strength = breaker.strengths(d) if breaker else None
     sim.add_balls(x, d / 2, strength=strength)
-    sim.engine.exit_z[None] = geo.exit_z
-    sim.engine.max_speed2[None] = n.max_speed_m_s ** 2
-    sim.engine.exit_r2[None] = 3 * reach ** 2      # the whole domain width
+    sim.set_exit(geo.exit_z, exit_radius)
+    sim.set_speed_bound(n.max_speed_m_s)
     return sim, geo, d, breaker
 
 
@@ -140,7 +88,6 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
     cpu_started = wallclock.process_time()
     sim, geo, d, breaker = build(conf)
     feed_mass = float(np.sum(sim.balls()["mass"]))
-    mantle = sim.wall_index("mantle")
     snaps = None
     if conf.output.snapshot_every_s is not None:
         snaps = snapshot.Snapshots(out_dir, conf.output.snapshot_every_s)
@@ -159,7 +106,7 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
 
     def collect():
         nonlocal last_exit
-        b = sim.engine.p.to_numpy(sim.n)
+        b = sim.all_balls()
         new = np.flatnonzero((b["active"] == 0) & (b["exit_time"] > 0))
         for i in new:
             if b["ident"][i] not in recorded:
@@ -215,7 +162,7 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
         progress(f"settled on wall 2 at t = {settled_at:.3f} s; deleting wall 2, "
                  f"starting the mantle")
         sim.delete_wall("wall2")
-        sim.engine.walls.set_gyration(mantle, t_start=settled_at)
+        sim.start_gyration("mantle", t_start=settled_at)
         record()
         t_end = settled_at + conf.stop.time_s
         if meter:
@@ -262,18 +209,12 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
     prod = pd.DataFrame(product, columns=["id", "exit_time_s", "diameter_mm",
                                           "contact_diameter_mm", "mass_kg", "generation"])
     prod = prod.sort_values(["exit_time_s", "id"])
-    sieves = np.asarray(conf.output.sieves_mm)
-    d_prod, m_prod = prod["diameter_mm"].to_numpy(), prod["mass_kg"].to_numpy()
-    psd_product = stats.passing(d_prod, m_prod, sieves)
-    feed_mass_each = conf.material.density * math.pi / 6 * d ** 3
-    psd_feed = stats.passing(d * 1e3, feed_mass_each, sieves)
-    psd = pd.DataFrame(dict(sieve_mm=sieves, product_passing_pct=psd_product,
-                            feed_passing_pct=psd_feed))
+    psd, sizes = stats.product_statistics(
+        prod["diameter_mm"].to_numpy(), prod["mass_kg"].to_numpy(), d * 1e3,
+        conf.material.density * math.pi / 6 * d ** 3, conf.output.sieves_mm)
     product_mass = float(prod["mass_kg"].sum())
     retained_mass = float(retained["mass_kg"].sum())
     running = max(sim.time - settled_at, 1e-300)
-    p80 = stats.quantile_size(d_prod, m_prod, 80.0)
-    f80 = stats.quantile_size(d * 1e3, feed_mass_each, 80.0)
     ts = pd.DataFrame(rows)
     work = float(ts["mantle_work_j"].iloc[-1] - ts["mantle_work_j"].iloc[0]) if len(ts) > 1 \
         else 0.0
@@ -282,12 +223,7 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
         retained_mass_kg=retained_mass,
         mass_balance_error=(feed_mass - product_mass - retained_mass) / feed_mass,
         feed_balls=conf.feed.n, product_balls=len(prod), retained_balls=len(retained),
-        P10_mm=stats.quantile_size(d_prod, m_prod, 10.0),
-        P50_mm=stats.quantile_size(d_prod, m_prod, 50.0), P80_mm=p80, F80_mm=f80,
-        reduction_ratio=f80 / p80 if p80 and not math.isnan(p80) else np.nan,
-        smallest_product_mm=float(d_prod.min()) if len(d_prod) else np.nan,
-        finest_sieve_with_mass_mm=stats.finest_sieve_with_mass(sieves, psd_product),
-        throughput_kg_s=product_mass / running, throughput_t_h=product_mass / running * 3.6,
+        **sizes, throughput_kg_s=product_mass / running, throughput_t_h=product_mass / running * 3.6,
         mantle_work_j=work, mantle_power_w=work / running if len(ts) > 1 else np.nan,
         specific_energy_kwh_t=work / product_mass / 3600.0 if product_mass > 0 else np.nan,
         settled_at_s=settled_at, simulated_time_s=sim.time, mantle_time_s=running,

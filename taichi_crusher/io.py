@@ -1,9 +1,22 @@
 """Output files written atomically: a temporary file in the same folder, then
-``os.replace``, so a reader (or a resumed sweep) never sees half a table."""
+``os.replace``, so a reader (or a resumed sweep) never sees half a table. The
+file gets the permissions any file the user creates gets (0666 less the umask),
+not mkstemp's private 0600."""
 import os
 import tempfile
 
 import yaml
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def make_readable(path):
+    """Give a file from mkstemp the permissions a new file of the user gets."""
+    os.chmod(path, 0o666 & ~_umask())
 
 
 def _atomic(path, write):
@@ -13,6 +26,7 @@ def _atomic(path, write):
     try:
         with os.fdopen(fd, "w", newline="") as fh:
             write(fh)
+        make_readable(tmp)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

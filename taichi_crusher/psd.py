@@ -15,7 +15,10 @@ PSD curves; the default series (config.FINE_SIEVES_MM, the 2^(1/4) series
 from 1 mm) reaches below the smallest piece the comminution limit allows
 (a triple split of a 4 mm ball gives 1.86 mm).
 """
+import math
+
 import numpy as np
+import pandas as pd
 
 
 def passing(diameters, masses, sieves):
@@ -61,3 +64,26 @@ def finest_sieve_with_mass(sieves, pct):
     pct = np.asarray(pct, float)
     carrying = np.flatnonzero(pct > 0)
     return float(np.asarray(sieves, float)[carrying[0]]) if len(carrying) else float("nan")
+
+
+def product_statistics(d_product, m_product, d_feed, m_feed, sieves):
+    """The product's size statistics against its feed (diameters in mm, masses in kg).
+
+    Returns (psd, sizes): psd a table of sieve_mm, product_passing_pct and
+    feed_passing_pct; sizes a dict of P10_mm, P50_mm, P80_mm (product), F80_mm
+    (feed), reduction_ratio F80 / P80, smallest_product_mm and
+    finest_sieve_with_mass_mm (NaN where the product is empty).
+    """
+    sieves = np.asarray(sieves, float)
+    d_product, m_product = np.asarray(d_product, float), np.asarray(m_product, float)
+    product = passing(d_product, m_product, sieves)
+    psd = pd.DataFrame(dict(sieve_mm=sieves, product_passing_pct=product,
+                            feed_passing_pct=passing(d_feed, m_feed, sieves)))
+    p80 = quantile_size(d_product, m_product, 80.0)
+    f80 = quantile_size(d_feed, m_feed, 80.0)
+    sizes = dict(P10_mm=quantile_size(d_product, m_product, 10.0),
+                 P50_mm=quantile_size(d_product, m_product, 50.0), P80_mm=p80, F80_mm=f80,
+                 reduction_ratio=f80 / p80 if p80 and not math.isnan(p80) else np.nan,
+                 smallest_product_mm=float(d_product.min()) if len(d_product) else np.nan,
+                 finest_sieve_with_mass_mm=finest_sieve_with_mass(sieves, product))
+    return psd, sizes

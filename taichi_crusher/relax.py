@@ -42,8 +42,8 @@ FREEZE_LOCAL_DAMPING = 0.9  # (paper, Itasca 2008)
 
 def fresh_overlaps(sim, fresh):
     """Largest overlap / radius of the balls ``fresh`` with any active ball (numpy)."""
-    data = sim.engine.p.to_numpy(sim.n)
-    pairs = sim.engine.pairs()
+    data = sim.all_balls()
+    pairs = sim.neighbour_pairs()
     if len(pairs) == 0:
         return 0.0
     mark = np.zeros(sim.n, bool)
@@ -89,12 +89,8 @@ def freeze(sim, fresh, parents_energy, energy_tolerance=1.0, max_cycles=5000, ch
     ``max_cycles``.
     """
     started = time.perf_counter()
-    e = sim.engine
-    youngs = sim.material.youngs_modulus
-    saved = e.p.to_numpy(sim.n)
-    scalars = dict(time=sim.time, steps=int(e.steps_done[None]), dt=sim.dt,
-                   gravity=e.gravity[None].to_numpy(), beta_n=float(e.beta_n[None]),
-                   beta_s=float(e.beta_s[None]), alpha=float(e.alpha[None]))
+    now = sim.time
+    saved = sim.all_balls()
     frozen = {k: v.copy() for k, v in saved.items()}
     frozen["mass"][:] = HELD_MASS
     frozen["mass"][fresh] = FREEZE_DENSITY * 4.0 / 3.0 * math.pi * frozen["radius"][fresh] ** 3
@@ -103,59 +99,38 @@ def freeze(sim, fresh, parents_energy, energy_tolerance=1.0, max_cycles=5000, ch
         frozen[name][fresh] = FREEZE_STIFFNESS
     frozen["v"][:] = 0.0
     frozen["w"][:] = 0.0
-    e.p.from_numpy(frozen)
-    e.walls.frozen_time[None] = scalars["time"]
-    e.walls.frozen[None] = 1
-    e.gravity[None] = [0.0, 0.0, 0.0]
-    e.beta_n[None] = 0.0
-    e.beta_s[None] = 0.0
-    e.alpha[None] = FREEZE_LOCAL_DAMPING
-    e.check_breakage[None] = 0
     birth = float(saved["birth_time"][fresh[0]])
     log = FreezeLog(target_j=energy_tolerance * parents_energy)
-    try:
-        sim._primed = False          # a pair overflow in prime() grows the engine and re-primes
-        e.prime()
-        sim._check()
-        e = sim.engine               # may have grown
-        log.dt_s = sim.dt_safety * sim.critical_dt()
-        e.set_clock(dt=log.dt_s)
-        log.overlap_start, log.energy_start_j = map(float, e.fresh_contacts(birth, youngs))
-        log.overlap_end, log.energy_end_j = log.overlap_start, log.energy_start_j
-        history = [log.energy_start_j]
-        while log.energy_end_j > log.target_j:
-            if log.cycles >= max_cycles:
-                log.end = "cycle cap"
-                break
-            back = stall_cycles // chunk
-            if len(history) > back and log.energy_end_j > 0.99 * history[-1 - back]:
-                log.end = "jammed"
-                break
-            sim.engine.advance(chunk, sim.serial())
-            sim._check()
-            log.cycles += chunk
-            log.overlap_end, log.energy_end_j = map(
-                float, sim.engine.fresh_contacts(birth, youngs))
-            history.append(log.energy_end_j)
-        else:
-            log.end = "relaxed"
-    finally:
-        # restore (also when a check fails mid-freeze, so the tables stay true):
-        # positions stay relaxed, everything else as before
-        e = sim.engine
-        relaxed = e.p.to_numpy(sim.n)
-        for name in ("mass", "inertia", "kn", "ks", "kn_wall", "ks_wall", "v", "w"):
-            relaxed[name] = saved[name]
-        left = (saved["active"] == 1) & (relaxed["active"] == 0)
-        relaxed["exit_time"][left] = scalars["time"]     # exited during the freeze: now
-        e.p.from_numpy(relaxed)
-        e.walls.frozen[None] = 0
-        e.set_clock(time=scalars["time"], dt=scalars["dt"], steps=scalars["steps"])
-        e.gravity[None] = scalars["gravity"].tolist()
-        e.beta_n[None] = scalars["beta_n"]
-        e.beta_s[None] = scalars["beta_s"]
-        e.alpha[None] = scalars["alpha"]
-        e.check_breakage[None] = 1
-        sim._primed = False
-        log.wall_s = time.perf_counter() - started
+    with sim.paused(local_damping=FREEZE_LOCAL_DAMPING):
+        sim.set_balls(frozen)
+        try:
+            sim.prime()              # dt = dt_safety x the frozen contacts' limit
+            log.dt_s = sim.dt
+            log.overlap_start, log.energy_start_j = sim.fresh_contacts(birth)
+            log.overlap_end, log.energy_end_j = log.overlap_start, log.energy_start_j
+            history = [log.energy_start_j]
+            while log.energy_end_j > log.target_j:
+                if log.cycles >= max_cycles:
+                    log.end = "cycle cap"
+                    break
+                back = stall_cycles // chunk
+                if len(history) > back and log.energy_end_j > 0.99 * history[-1 - back]:
+                    log.end = "jammed"
+                    break
+                sim.run(steps=chunk)
+                log.cycles += chunk
+                log.overlap_end, log.energy_end_j = sim.fresh_contacts(birth)
+                history.append(log.energy_end_j)
+            else:
+                log.end = "relaxed"
+        finally:
+            # restore (also when a check fails mid-freeze, so the tables stay true):
+            # positions stay relaxed, everything else as before
+            relaxed = sim.all_balls()
+            for name in ("mass", "inertia", "kn", "ks", "kn_wall", "ks_wall", "v", "w"):
+                relaxed[name] = saved[name]
+            left = (saved["active"] == 1) & (relaxed["active"] == 0)
+            relaxed["exit_time"][left] = now        # exited during the freeze: now
+            sim.set_balls(relaxed)
+            log.wall_s = time.perf_counter() - started
     return log

@@ -13,7 +13,7 @@ import pandas as pd
 
 from . import config as cfg
 from . import feed, io, runtime, walls
-from .simulation import Contact, Material, Simulation
+from .simulation import Simulation
 
 
 def build(conf: cfg.SettleConfig):
@@ -27,14 +27,11 @@ def build(conf: cfg.SettleConfig):
         domain=(-0.01 * size, 1.01 * size),
         walls=walls.box([0, 0, 0], size, kn=c.wall_stiffness, friction=c.wall_friction),
         max_radius=d.max() / 2,
-        material=Material(conf.material.density, conf.material.youngs_modulus_gpa * 1e9,
-                          conf.material.stiffness_ratio),
-        contact=Contact(damping_ratio=c.damping_ratio, friction=c.friction,
-                        local_damping=c.local_damping),
+        material=conf.material.model(), contact=c.model(),
         dt=conf.numerics.dt, dt_safety=conf.numerics.dt_safety,
         skin_ratio=conf.numerics.skin_ratio, kernel_mode=conf.numerics.kernel_mode,
         capacity=conf.feed.n)
-    sim.engine.max_speed2[None] = conf.numerics.max_speed_m_s ** 2
+    sim.set_speed_bound(conf.numerics.max_speed_m_s)
     sim.add_balls(x, d / 2)
     return sim
 
@@ -50,17 +47,16 @@ def run(conf: cfg.SettleConfig, out_dir, progress=print, bar=False):
     e0 = sim.energy()
     weight = float(np.sum(sim.balls()["mass"])) * 9.81
     rows = []
-    floor = sim.wall_index("zlo")
 
     def record():
         e = sim.energy()
-        force = sim.engine.walls.force[floor].to_numpy()
+        force = sim.wall_load("zlo")[0]
         released = e0["gravity"] - e["gravity"]
         rows.append(dict(time_s=sim.time, steps=sim.steps, kinetic_j=e["kinetic"],
                          rotational_j=e["rotational"], gravity_j=e["gravity"],
                          strain_j=e["strain_pairs"] + e["strain_walls"], released_j=released,
-                         contacts=sim.engine.contact_count(), floor_load_n=-force[2],
-                         weight_n=weight, rebuilds=int(sim.engine.rebuilds[None])))
+                         contacts=sim.contact_count(), floor_load_n=-force[2],
+                         weight_n=weight, rebuilds=sim.rebuilds))
         return e, released
 
     record()

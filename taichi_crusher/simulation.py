@@ -11,12 +11,14 @@ Example::
     sim.add_balls(x, radius)          # metres
     sim.run(duration=0.01)            # seconds
 """
+import contextlib
 from dataclasses import dataclass
 import math
 
 import numpy as np
 
 from . import runtime
+from .config import KERNEL_MODES
 from . import engine as engine_pool
 from .engine import NON_FINITE, OK, PAIR_OVERFLOW, STALLED, STATUS_TEXT
 
@@ -76,7 +78,7 @@ class Simulation:
                  grow=False):
         if not runtime.active():
             runtime.init()
-        if kernel_mode not in ("auto", "serial", "parallel"):
+        if kernel_mode not in KERNEL_MODES:
             raise ValueError(f"kernel_mode must be auto, serial or parallel, got {kernel_mode!r}")
         if not 0 < dt_safety <= 1:
             raise ValueError(f"dt_safety must be in (0, 1], got {dt_safety}")
@@ -249,6 +251,134 @@ class Simulation:
         else:
             self.engine.set_clock(dt=self.dt_safety * limit)
 
+    def all_balls(self):
+        """Every allocated slot (active or not: exited and replaced balls keep theirs)
+        as a dict of numpy arrays, indexed by slot."""
+        return self.engine.p.to_numpy(self.n)
+
+    def set_balls(self, data):
+        """Load ``all_balls()``-style arrays back (same slots; the next run re-primes)."""
+        self.engine.p.from_numpy(data)
+        self._primed = False
+
+    # ------------------------------------------------------------ scene settings
+    def set_exit(self, z, radius):
+        """Balls whose centre falls below z (m) within ``radius`` (m) of the z axis
+        leave the scene (they keep their slot with their exit time); one below z
+        farther out is an error (lost)."""
+        self.engine.exit_z[None] = float(z)
+        self.engine.exit_r2[None] = float(radius) ** 2
+
+    def set_speed_bound(self, speed):
+        """A ball faster than ``speed`` (m/s) stops the run with an error."""
+        self.engine.max_speed2[None] = float(speed) ** 2
+
+    def set_gravity(self, g):
+        self.engine.gravity[None] = list(map(float, g))
+
+    def set_damping(self, normal=None, shear=None, local=None):
+        """Critical damping ratios of the dashpots (normal, shear) and the local
+        damping coefficient (needs a scene built with local_damping); None: keep."""
+        e = self.engine
+        for field, value in ((e.beta_n, normal), (e.beta_s, shear), (e.alpha, local)):
+            if value is not None:
+                field[None] = float(value)
+
+    def set_regrow(self, on=True):
+        """Let inscribed fragments (shrink > 0) regrow into free space (relaxation 'expand')."""
+        self.engine.regrow[None] = int(bool(on))
+
+    @property
+    def scaled_contacts(self):
+        """True when the scene was built with scaled contact radii (grow=True)."""
+        return self.engine.grow
+
+    @property
+    def breakage_criterion(self):
+        return self.engine.breakage
+
+    @property
+    def rebuilds(self):
+        """Neighbour-list rebuilds so far."""
+        return int(self.engine.rebuilds[None])
+
+    def neighbour_pairs(self):
+        """Current neighbour-list pairs (i, j), i < j, as a (P, 2) slot array."""
+        return self.engine.pairs()
+
+    def contact_count(self):
+        """Ball-ball contacts (overlap > 0) now."""
+        return int(self.engine.contact_count())
+
+    # ------------------------------------------------------------ ball queries
+    def ball_stress(self, slot):
+        """Average stress (Pa, 3 x 3, compression positive) of the ball in ``slot``
+        from the last force pass, taken for its own size (Engine.stress)."""
+        return self.engine.stress_of(int(slot)).to_numpy()
+
+    def stresses(self):
+        """ball_stress of every allocated slot, (n, 3, 3)."""
+        out = np.zeros((self.n, 3, 3))
+        self.engine.stresses(out)
+        return out
+
+    def set_stress_sum(self, slot, s):
+        """Impose a ball's stress sum sum (x_c - x_p) (x) F (N m, 3 x 3) until the next
+        force pass (scenes that split a ball under a chosen load: tests, bed.py)."""
+        self.engine.stress_sum[int(slot)] = np.asarray(s, float).tolist()
+
+    def contact_radius(self, slot):
+        """Radius (m) the ball in ``slot`` had in its contacts in the last force pass."""
+        return float(self.engine.contact_radius_of(int(slot)))
+
+    def free_radius(self, slot):
+        """Largest sphere (m) about the ball's centre, within its contact sphere, clear
+        of every other ball and wall (Engine.free_radius_of)."""
+        return float(self.engine.free_radius_of(int(slot)))
+
+    def strain_energy(self, slot):
+        """Normal strain energy (J) of the ball's contacts with balls and walls."""
+        return float(self.engine.strain_energy_of(int(slot)))
+
+    def fresh_contacts(self, birth):
+        """(largest overlap / radius, overlap energy (J) at their real stiffness
+        4 R E) of the contacts of the fragments born at time ``birth``."""
+        worst, energy = self.engine.fresh_contacts(float(birth), self.material.youngs_modulus)
+        return float(worst), float(energy)
+
+    @contextlib.contextmanager
+    def paused(self, local_damping):
+        """A pause of the scene's physics in which the host may cycle the balls (a
+        relaxation: relax.freeze) with ``run(steps=...)``: walls stop at their
+        current pose, gravity and dashpots are off, local damping is
+        ``local_damping`` (a scene built with local_damping), breakage is not
+        tested, and dt follows the balls' contacts (dt_safety x the limit)
+        whatever a fixed dt says. On leaving, the clock (time, step count, dt),
+        gravity, damping, wall motion and breakage tests are back as they were:
+        the simulated time has not moved."""
+        e = self.engine
+        saved = dict(time=self.time, steps=self.steps, dt=self.dt, requested=self.requested_dt,
+                     gravity=e.gravity[None].to_numpy().tolist(), beta_n=float(e.beta_n[None]),
+                     beta_s=float(e.beta_s[None]), alpha=float(e.alpha[None]))
+        e.walls.frozen_time[None] = saved["time"]
+        e.walls.frozen[None] = 1
+        self.set_gravity((0.0, 0.0, 0.0))
+        self.set_damping(0.0, 0.0, local_damping)
+        e.check_breakage[None] = 0
+        self.requested_dt = None
+        self._primed = False
+        try:
+            yield
+        finally:
+            e = self.engine                  # may have grown
+            e.walls.frozen[None] = 0
+            e.set_clock(time=saved["time"], dt=saved["dt"], steps=saved["steps"])
+            self.set_gravity(saved["gravity"])
+            self.set_damping(saved["beta_n"], saved["beta_s"], saved["alpha"])
+            e.check_breakage[None] = 1
+            self.requested_dt = saved["requested"]
+            self._primed = False
+
     # ------------------------------------------------------------ walls
     def wall_index(self, name):
         return self.engine.walls.index(name)
@@ -256,6 +386,25 @@ class Simulation:
     def delete_wall(self, name):
         k = self.wall_index(name)
         self.engine.walls.active[k] = 0
+
+    def start_gyration(self, name, t_start, w_ecc=None, w_spin=None):
+        """A gyrating wall starts moving at ``t_start`` (s); speeds (rad/s) None: keep."""
+        self.engine.walls.set_gyration(self.wall_index(name), w_ecc=w_ecc, w_spin=w_spin,
+                                       t_start=t_start)
+
+    def wall_pose(self, name, time, point=(0.0, 0.0, 0.0)):
+        """(origin (3,), frame (3, 3): columns are the wall's axes in the world,
+        velocity (3,) of the wall's material point at ``point``) at ``time``."""
+        s = self.engine.wall_kinematics(self.wall_index(name), float(time),
+                                        list(map(float, point))).to_numpy()
+        return s[:3], s[3:12].reshape(3, 3), s[12:15]
+
+    def wall_specs(self):
+        """The wall specs of the scene, in index order."""
+        return list(self.engine.walls.specs)
+
+    def wall_active(self, name):
+        return bool(self.engine.walls.active[self.wall_index(name)])
 
     def wall_load(self, name):
         """(force, torque, power) the balls exert on / the wall delivers, last evaluation."""

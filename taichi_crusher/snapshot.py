@@ -35,16 +35,14 @@ AROUND = 72               # segments of a revolution wall around its axis
 def ball_mesh(sim):
     """meshio.Mesh of the active balls (m, m/s, rad/s, Pa); None when there are none."""
     import meshio
-    e = sim.engine
-    data = e.p.to_numpy(sim.n)
+    data = sim.all_balls()
     keep = np.flatnonzero(data["active"] == 1)
     if len(keep) == 0:
         return None
     r = data["radius"][keep]
     strength = data["strength"][keep]
-    if e.breakage:
-        sigma = np.zeros((sim.n, 3, 3))
-        e.stresses(sigma)                  # the engine's own stress (a fragment's own size)
+    if sim.breakage_criterion:
+        sigma = sim.stresses()             # the engine's own stress (a fragment's own size)
         q = breakage.octahedral_shear(sigma[keep])
     else:
         q = np.full(len(keep), np.nan)
@@ -79,13 +77,12 @@ def revolution_surface(profile, origin, frame, around=AROUND):
 def wall_meshes(sim, around=AROUND):
     """{name: meshio.Mesh} of the active revolution walls at the pose of sim.time."""
     import meshio
-    e = sim.engine
     out = {}
-    for k, spec in enumerate(e.walls.specs):
-        if not isinstance(spec, walls.Revolution) or not int(e.walls.active[k]):
+    for spec in sim.wall_specs():
+        if not isinstance(spec, walls.Revolution) or not sim.wall_active(spec.name):
             continue
-        s = e.wall_kinematics(k, sim.time, [0.0, 0.0, 0.0]).to_numpy()
-        points, tri = revolution_surface(spec.profile, s[:3], s[3:12].reshape(3, 3), around)
+        origin, frame, _ = sim.wall_pose(spec.name, sim.time)
+        points, tri = revolution_surface(spec.profile, origin, frame, around)
         out[spec.name] = meshio.Mesh(points, [("triangle", tri)])
     return out
 
@@ -98,6 +95,7 @@ def _write_vtu(mesh, path):
     os.close(fd)
     try:
         meshio.write(tmp, mesh, file_format="vtu")
+        io.make_readable(tmp)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

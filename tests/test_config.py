@@ -1,4 +1,6 @@
 """The config loader refuses bad input with a message naming the key, before any work."""
+import dataclasses
+
 import pytest
 import yaml
 
@@ -151,3 +153,25 @@ def test_a_sweep_case_with_a_geometry_that_cannot_be_built_is_refused(tmp_path):
     with pytest.raises(cfg.ConfigError, match=r"case 1 \(geometry.bite_angle_deg=60\): "
                                               r"geometry.bite_angle_deg = 60.0 deg is out of range"):
         sweep.Sweep(sw)
+
+
+def test_library_defaults_are_the_configs():
+    """One set of defaults: the library's Breaker, Material and Contact built with no
+    arguments equal what the config sections' defaults build (Table 4), and the
+    config's lists of choices are the library's own."""
+    from taichi_crusher import breakage, geometry
+    from taichi_crusher.simulation import Contact, Material
+    conf = cfg.BreakageConfig().breaker()
+    lib = breakage.Breaker()
+    assert conf.params == pytest.approx(lib.params)
+    assert (conf.kind, conf.relaxation, conf.grow_speed, conf.freeze_max_cycles,
+            conf.freeze_energy_tolerance) == (lib.kind, lib.relaxation, lib.grow_speed,
+                                              lib.freeze_max_cycles, lib.freeze_energy_tolerance)
+    assert conf.rng.uniform() == lib.rng.uniform()            # the same seed
+    assert cfg.MaterialConfig().model() == Material()
+    assert cfg.ContactConfig().model() == Contact()
+    meta = {f.name: f.metadata for f in dataclasses.fields(cfg.BreakageConfig)}
+    assert meta["relaxation"]["choices"] == breakage.RELAXATIONS
+    assert meta["split"]["choices"] == breakage.SPLITS
+    spin = {f.name: f.metadata for f in dataclasses.fields(cfg.MotionConfig)}["spin"]
+    assert spin["choices"] == geometry.SPIN_MODES

@@ -103,6 +103,27 @@ def test_threaded_breakage_stops_on_the_same_step():
     assert parallel[:3] == serial[:3]
 
 
+def test_task_kernels_agree_with_serial():
+    """The parallel-task driver (advance_parallel: the GPU path, here with one
+    worker on the CPU) runs the same step: 300 steps of the gas agree with the
+    serial kernel to round-off (atomic sums change only the order of additions),
+    wall loads included."""
+    a, b = box_scene("serial", n=60), box_scene("parallel", n=60)
+    e = b.engine
+    b.engine = engine_pool.acquire(b, e.capacity, e.pair_capacity, e.wall_specs, e.domain_lo,
+                                   e.domain_hi, e.cell_size, e.skin, workers=1)
+    b.engine.copy_from(e)
+    assert b.engine.n_workers == 1
+    for sim in (a, b):
+        sim.run(steps=300)
+    assert a.steps == b.steps == 300
+    for name in ("x", "v", "w"):
+        scale = np.max(np.abs(by_ident(a, name)))
+        assert np.max(np.abs(by_ident(a, name) - by_ident(b, name))) < 1e-9 * scale
+    fa, fb = a.wall_load("zlo")[0], b.wall_load("zlo")[0]
+    assert np.allclose(fa, fb, rtol=1e-6, atol=1e-9 * max(1.0, np.abs(fa).max()))
+
+
 def test_a_barrier_that_waits_in_vain_stops_with_a_diagnostic():
     """More workers than CPU threads cannot all run at once: the barrier gives up
     (status STALLED) after its spin limit instead of hanging, and the run stops

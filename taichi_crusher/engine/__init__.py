@@ -1,0 +1,24 @@
+"""The DEM engine: Taichi fields, neighbour list, contact forces and the time step.
+
+One :class:`Engine` owns the fields of one scene at a fixed capacity (core.py);
+its components each have one job: grid.py (broadphase and neighbour list),
+forces.py (contacts and ball stress), step.py (the step's phases, in order, the
+one place the step is written), drivers.py (serial, threaded and parallel-task
+drivers that run those phases), diagnostics.py (energies, stresses, stiffness
+modes, fragment queries), host.py (clock, reset, renumbering, growth copies),
+pool.py (engines reused by shape), status.py (status codes and switches).
+
+Slot order matters for speed: ``Simulation.sort_balls`` renumbers the slots in
+grid-cell order (:meth:`Engine.permute`), so that neighbours lie close in memory
+and each worker's range is a compact region with few cross contacts.
+"""
+from .core import Engine
+from .drivers import SPIN_LIMIT, THREAD_CHUNK, default_workers
+from .pool import acquire
+from .status import (COMPLETE, ESCAPED, FORCE_CRITERION, NO_BREAKAGE, NON_FINITE, OK,
+                     OUT_OF_DOMAIN, PAIR_OVERFLOW, PRIME, Q_CRITERION, STALLED, STATUS_TEXT,
+                     STEP, TOO_FAST)
+
+__all__ = ["Engine", "acquire", "default_workers", "SPIN_LIMIT", "THREAD_CHUNK", "COMPLETE",
+           "ESCAPED", "FORCE_CRITERION", "NO_BREAKAGE", "NON_FINITE", "OK", "OUT_OF_DOMAIN",
+           "PAIR_OVERFLOW", "PRIME", "Q_CRITERION", "STALLED", "STATUS_TEXT", "STEP", "TOO_FAST"]

@@ -1,0 +1,263 @@
+"""Diagnostics for the host (a mixin of Engine): energies, stresses, contact
+counts, the stiffness modes behind the time step, and the geometric queries
+the breakage pass and the freeze make (free room around a ball, the overlaps
+and strain energy of new fragments). Kernels that read state; none moves it.
+"""
+import taichi as ti
+
+from ..contact import series
+
+
+class Diagnostics:
+    @ti.kernel
+    def stress_of(self, i: ti.i32) -> ti.types.matrix(3, 3, float):
+        """stress(i) for the host (the breakage pass reads it for the balls that broke)."""
+        return self.stress(i)
+
+    @ti.kernel
+    def stresses(self, out: ti.types.ndarray()):
+        """stress(i) of every allocated slot into out (n, 3, 3) (snapshots)."""
+        for i in range(self.n_alloc[None]):
+            sigma = self.stress(i)
+            for a in ti.static(range(3)):
+                for b in ti.static(range(3)):
+                    out[i, a, b] = sigma[a, b]
+
+    @ti.kernel
+    def contact_radius_of(self, i: ti.i32) -> float:
+        """Contact radius of ball i in its last force pass (the host's view of it)."""
+        return self.pass_radius(i)
+
+    @ti.kernel
+    def free_radius_of(self, i: ti.i32) -> float:
+        """Radius of the largest sphere about ball i's centre, at most its contact
+        radius, that overlaps no other active ball's contact sphere and no wall, from
+        the current neighbour list (a ball not listed lies beyond i's full radius):
+        the room a split's fragments may take without inheriting an overlap."""
+        xi = self.p.x[i]
+        free = self.pass_radius(i)
+        cur = self.parity[None]
+        for a in range(self.n_alloc[None]):
+            for kk in range(self.row_start[cur, a], self.row_start[cur, a + 1]):
+                b = self.nb_j[cur, kk]
+                j = -1
+                if a == i:
+                    j = b
+                elif b == i:
+                    j = a
+                if j >= 0 and self.p.active[j]:
+                    ti.atomic_min(free, (self.p.x[j] - xi).norm() - self.pass_radius(j))
+        time = self.time[None]
+        ti.loop_config(serialize=True)
+        for k in range(self.n_walls):
+            if self.walls.active[k]:
+                hit, _n, dist, _p = self.walls.closest(k, xi, free, time)
+                if hit:
+                    free = ti.min(free, dist)
+        return free
+
+    @ti.kernel
+    def energies(self) -> ti.types.vector(5, ti.f64):
+        """(translational KE, rotational KE, gravity PE, pair strain, wall strain) in J.
+
+        Strain energy of a linear contact: K_n delta^2 / 2 + |F_s|^2 / (2 K_s).
+        Gravity PE is -m g . x (zero at the origin).
+        """
+        ek = ti.f64(0.0)
+        er = 0.0
+        eg = 0.0
+        ep = 0.0
+        ew = 0.0
+        cur = self.parity[None]
+        time = self.time[None]
+        for i in range(self.n_alloc[None]):
+            if self.p.active[i]:
+                m = self.p.mass[i]
+                xi = self.p.x[i]
+                ri = self.contact_radius(i, time)
+                ek += 0.5 * m * self.p.v[i].norm_sqr()
+                er += 0.5 * self.p.inertia[i] * self.p.w[i].norm_sqr()
+                eg -= m * self.gravity[None].dot(xi)
+                for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
+                    j = self.nb_j[cur, kk]
+                    rsum = ri + self.contact_radius(j, time)
+                    dist = (self.p.x[j] - xi).norm()
+                    if self.p.active[j] and dist < rsum:
+                        kn = series(self.p.kn[i], self.p.kn[j])
+                        ks = series(self.p.ks[i], self.p.ks[j])
+                        ep += 0.5 * kn * (rsum - dist) ** 2 + 0.5 * self.nb_fs[cur, kk].norm_sqr() / ks
+                for k in range(self.n_walls):
+                    if self.walls.active[k]:
+                        hit, nrm, dist, wp = self.walls.closest(k, xi, ri, time)
+                        if hit:
+                            kn = series(self.p.kn_wall[i], self.walls.kn[k])
+                            ks = series(self.p.ks_wall[i], self.walls.ks[k])
+                            ew += 0.5 * kn * (ri - dist) ** 2 + 0.5 * self.wall_fs[i, k].norm_sqr() / ks
+        return ti.Vector([ek, er, eg, ep, ew])
+
+    @ti.kernel
+    def wall_kinematics(self, k: ti.i32, time: float, point: ti.types.vector(3, ti.f64)) \
+            -> ti.types.vector(15, ti.f64):
+        """(origin, frame row-major, velocity of the material point at ``point``) of wall k."""
+        origin, frame = self.walls.pose(k, time)
+        v = self.walls.point_velocity(k, point, time)
+        return ti.Vector([origin[0], origin[1], origin[2],
+                          frame[0, 0], frame[0, 1], frame[0, 2], frame[1, 0], frame[1, 1],
+                          frame[1, 2], frame[2, 0], frame[2, 1], frame[2, 2], v[0], v[1], v[2]])
+
+    @ti.func
+    def is_fresh(self, i, birth):
+        return self.p.generation[i] > 0 and self.p.birth_time[i] == birth
+
+    @ti.kernel
+    def fresh_contacts(self, birth: float, youngs: float) -> ti.types.vector(2, ti.f64):
+        """(largest overlap / smaller radius, normal strain energy (J)) of the
+        contacts, with balls and walls, of the fragments born at time ``birth``
+        (generation > 0, birth_time == birth), the energy at their real stiffness
+        kn = 4 R E (E = ``youngs``; a freeze has softened them) in series with
+        the partner's: what the overlaps would release once the freeze ends."""
+        worst = 0.0
+        energy = 0.0
+        cur = self.parity[None]
+        time = self.time[None]
+        for i in range(self.n_alloc[None]):
+            if self.p.active[i]:
+                fi = self.is_fresh(i, birth)
+                ki = self.p.kn[i]
+                if fi:
+                    ki = 4.0 * self.p.radius[i] * youngs
+                for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
+                    j = self.nb_j[cur, kk]
+                    fj = self.is_fresh(j, birth)
+                    if self.p.active[j] and (fi or fj):
+                        delta = self.pass_radius(i) + self.pass_radius(j) \
+                            - (self.p.x[j] - self.p.x[i]).norm()
+                        if delta > 0.0:
+                            kj = self.p.kn[j]
+                            if fj:
+                                kj = 4.0 * self.p.radius[j] * youngs
+                            ti.atomic_max(worst, delta / ti.min(self.p.radius[i],
+                                                                self.p.radius[j]))
+                            energy += 0.5 * series(ki, kj) * delta * delta
+                if fi:
+                    for k in range(self.n_walls):
+                        if self.walls.active[k]:
+                            hit, _n, dist, _p = self.walls.closest(k, self.p.x[i],
+                                                                   self.pass_radius(i), time)
+                            if hit:
+                                delta = self.pass_radius(i) - dist
+                                ti.atomic_max(worst, delta / self.p.radius[i])
+                                energy += 0.5 * series(ki, self.walls.kn[k]) * delta * delta
+        return ti.Vector([worst, energy])
+
+    @ti.kernel
+    def strain_energy_of(self, i: ti.i32) -> float:
+        """Normal strain energy 1/2 kn delta^2 (J) of ball i's contacts with balls and
+        walls (the energy a parent holds when it fails)."""
+        energy = 0.0
+        cur = self.parity[None]
+        xi = self.p.x[i]
+        ri = self.pass_radius(i)
+        for a in range(self.n_alloc[None]):
+            for kk in range(self.row_start[cur, a], self.row_start[cur, a + 1]):
+                b = self.nb_j[cur, kk]
+                j = -1
+                if a == i:
+                    j = b
+                elif b == i:
+                    j = a
+                if j >= 0 and self.p.active[j]:
+                    delta = ri + self.pass_radius(j) - (self.p.x[j] - xi).norm()
+                    if delta > 0.0:
+                        energy += 0.5 * series(self.p.kn[i], self.p.kn[j]) * delta * delta
+        time = self.time[None]
+        ti.loop_config(serialize=True)
+        for k in range(self.n_walls):
+            if self.walls.active[k]:
+                hit, _n, dist, _p = self.walls.closest(k, xi, ri, time)
+                if hit:
+                    energy += 0.5 * series(self.p.kn_wall[i], self.walls.kn[k]) * (ri - dist) ** 2
+        return energy
+
+    @ti.kernel
+    def stiffness_modes(self, out: ti.types.ndarray()):
+        """Per active ball i, into out[i] (6 x 6): the mass-weighted stiffness matrix
+        M^-1/2 K M^-1/2 of its translation and rotation, neighbours held still, over
+        its contacts and near contacts (gap below the skin) with balls and walls.
+
+        A contact with normal n at arm a = r_c n loads the displacement of the
+        contact point, d = x + theta x a, with D = K_s I + (K_n - K_s) n n^T
+        (the engine's series stiffnesses), so it adds J^T D J, J = [I, -[a]x].
+        A ball-ball contact counts with K (1 + m_i / m_j): the relative mode of
+        the pair has K / m_c, m_c = m_i m_j / (m_i + m_j), not K / m_i. The largest
+        eigenvalue omega^2 of out[i] bounds the fastest mode of ball i
+        (Simulation.critical_dt: PFC sums each ball's stiffness over its contacts
+        the same way, its rotation included)."""
+        ti.loop_config(serialize=True)
+        for i in range(self.n_alloc[None]):
+            for a in range(6):
+                for b in range(6):
+                    out[i, a, b] = 0.0
+        cur = self.parity[None]
+        time = self.time[None]
+        eye = ti.Matrix.identity(float, 3)
+        ti.loop_config(serialize=True)
+        for i in range(self.n_alloc[None]):
+            if self.p.active[i]:
+                xi = self.p.x[i]
+                ri = self.contact_radius(i, time)
+                for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
+                    j = self.nb_j[cur, kk]
+                    rj = self.contact_radius(j, time)
+                    d = self.p.x[j] - xi
+                    dist = d.norm()
+                    if self.p.active[j] and dist < ri + rj + self.skin and dist > 0.0:
+                        n = d / dist
+                        kn = series(self.p.kn[i], self.p.kn[j])
+                        ks = series(self.p.ks[i], self.p.ks[j])
+                        mi = self.p.mass[i]
+                        mj = self.p.mass[j]
+                        self.add_mode(out, i, n * ri, n, kn * (1.0 + mi / mj),
+                                      ks * (1.0 + mi / mj), eye)
+                        self.add_mode(out, j, -n * rj, -n, kn * (1.0 + mj / mi),
+                                      ks * (1.0 + mj / mi), eye)
+                for k in range(self.n_walls):
+                    if self.walls.active[k]:
+                        hit, nrm, dist, wp = self.walls.closest(k, xi, ri + self.skin, time)
+                        if hit:
+                            self.add_mode(out, i, nrm * ri, nrm,
+                                          series(self.p.kn_wall[i], self.walls.kn[k]),
+                                          series(self.p.ks_wall[i], self.walls.ks[k]), eye)
+
+    @ti.func
+    def add_mode(self, out: ti.template(), i, a, n, kn, ks, eye):
+        """Add one contact's J^T D J, mass-weighted, to out[i] (stiffness_modes)."""
+        D = ks * eye + (kn - ks) * n.outer_product(n)
+        S = ti.Matrix([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+        DS = -D @ S                           # translation-rotation block
+        SDS = S.transpose() @ D @ S           # rotation block
+        m = self.p.mass[i]
+        inertia = self.p.inertia[i]
+        wt = 1.0 / m
+        wx = 1.0 / ti.sqrt(m * inertia)
+        wr = 1.0 / inertia
+        for r in ti.static(range(3)):
+            for c in ti.static(range(3)):
+                out[i, r, c] += wt * D[r, c]
+                out[i, r, c + 3] += wx * DS[r, c]
+                out[i, c + 3, r] += wx * DS[r, c]
+                out[i, r + 3, c + 3] += wr * SDS[r, c]
+
+    @ti.kernel
+    def contact_count(self) -> ti.i32:
+        """Ball-ball contacts (overlap > 0) in the current list."""
+        total = 0
+        cur = self.parity[None]
+        for i in range(self.n_alloc[None]):
+            if self.p.active[i]:
+                for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
+                    j = self.nb_j[cur, kk]
+                    rsum = self.p.radius[i] + self.p.radius[j]
+                    if self.p.active[j] and (self.p.x[j] - self.p.x[i]).norm_sqr() < rsum * rsum:
+                        total += 1
+        return total

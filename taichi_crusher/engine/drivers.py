@@ -1,0 +1,141 @@
+"""Drivers: three ways to run the step of step.py (a mixin of Engine).
+
+* ``advance_serial``: many steps in one launch on one thread (no atomics,
+  bitwise reproducible); best for small scenes, where starting a parallel task
+  (tens of microseconds here) costs more than a whole step.
+* ``advance_threads`` (CPU, 2+ threads): one launch, one worker per CPU thread,
+  each owning a contiguous range of slots and running the step for its own
+  balls, with spin barriers between the phases that read other workers' data;
+  it writes only its own balls (no atomic sums): a contact whose partner belongs
+  to a later worker leaves the partner's share in a cross slot that the
+  partner's owner adds after the pair pass. Deterministic for a given thread
+  count; agrees with serial to round-off.
+* ``advance_parallel``: one launch per step, each phase a parallel task over all
+  balls with atomic sums (the GPU path; on the CPU slower than serial).
+
+Each stops after a step in which a ball reached its strength or the status left OK.
+"""
+import taichi as ti
+
+from .status import COMPLETE, OK, PRIME, STALLED, STEP
+
+#: Taichi (1.7, CPU) runs a range-for as one contiguous chunk of iterations per thread,
+#: of at least 512 (its IR: max(ceil(n / threads), 512)); a loop of n_workers x
+#: THREAD_CHUNK iterations, THREAD_CHUNK >= that floor, thus gives each worker a chunk
+#: of its own, started on its own thread. (Were the floor ever larger, workers would
+#: share a chunk and the first barrier would give up with STALLED: an error, not a hang.)
+THREAD_CHUNK = 4096
+#: Spins (atomic reads, ~10 ns each) after which a barrier gives up (status STALLED).
+SPIN_LIMIT = 1 << 30
+
+
+def default_workers():
+    """Workers of the threaded kernel: the runtime's CPU threads (1 on a GPU)."""
+    cfg = ti.lang.impl.current_cfg()
+    return int(cfg.cpu_max_num_threads) if cfg.arch == ti.cpu else 1
+
+
+class Drivers:
+    def advance(self, nsteps, serial):
+        """``nsteps`` steps: serial-fused, or in parallel (CPU: threaded workers)."""
+        if serial:
+            self.advance_serial(nsteps, STEP)
+        elif self.n_workers > 1:
+            self.advance_threads(nsteps)
+        else:
+            self.advance_parallel(nsteps)
+
+    def prime(self):
+        """Grid, list and forces for the current state (no time passes)."""
+        self.advance_serial(1, PRIME)
+
+    def complete_step(self):
+        """Finish a step that stopped for a pair overflow (after the host grew the engine)."""
+        self.advance_serial(1, COMPLETE)
+
+    # ------------------------------------------------------------ serial
+    @ti.kernel
+    def advance_serial(self, nsteps: ti.i32, mode: ti.i32):
+        """``nsteps`` cycles in one launch on one thread (stops early on a status or
+        a breakage). Also serves PRIME and COMPLETE (nsteps = 1), serially so that
+        serial runs stay bitwise reproducible."""
+        ti.loop_config(serialize=True)
+        for _ in range(nsteps):
+            if self.status[None] == OK and self.broken_count[None] == 0:
+                self.step_phases(mode, 0, 0, self.n_alloc[None], False, 0)
+
+    # ------------------------------------------------------------ parallel tasks
+    @ti.kernel
+    def parallel_step(self) -> ti.i32:
+        """One step, each phase a parallel task; returns 1 on a stop event."""
+        self.step_phases(STEP, 0, 0, self.n_alloc[None], False, 0)
+        return (self.status[None] != OK) + (self.broken_count[None] > 0)
+
+    def advance_parallel(self, nsteps):
+        """``nsteps`` steps, each phase a parallel task (atomic sums: the GPU path)."""
+        for _ in range(nsteps):
+            if self.parallel_step():
+                break
+
+    # ------------------------------------------------------------ threaded workers
+    @ti.kernel
+    def advance_threads(self, nsteps: ti.i32):
+        """``nsteps`` steps by n_workers workers in one launch, one per CPU thread,
+        synchronised by spin barriers (a parallel task costs tens of microseconds
+        to start on these CPUs; a barrier well under one). Stops early on a status
+        or a breakage like advance_serial. Deterministic for a given thread count
+        (no atomic sums); agrees with the serial kernel to round-off."""
+        self.bar_count[None] = 0      # serial task: a worker that left early may have arrived
+        ti.loop_config(parallelize=self.n_workers)
+        for slot in range(self.n_workers * THREAD_CHUNK):
+            if slot % THREAD_CHUNK == 0:
+                self.worker(slot // THREAD_CHUNK, nsteps)
+
+    @ti.func
+    def worker(self, tid, nsteps):
+        """Worker tid of advance_threads: the step for its own slots, nsteps times
+        (every worker decides to stop at the same barrier)."""
+        lo, hi = self.share(tid)
+        g = self.bar_gen[None]
+        done = 0
+        while done < nsteps:
+            if ti.atomic_or(self.status[None], 0) != OK or \
+                    ti.atomic_or(self.broken_count[None], 0) != 0:
+                break
+            g = self.step_phases(STEP, tid, lo, hi, True, g)
+            done += 1
+
+    @ti.func
+    def share(self, tid):
+        """Slots [lo, hi) of worker tid (contiguous, equal counts)."""
+        n = self.n_alloc[None]
+        per = (n + self.n_workers - 1) // self.n_workers
+        lo = ti.min(tid * per, n)
+        return lo, ti.min(lo + per, n)
+
+    @ti.func
+    def barrier(self, g):
+        """Spin barrier of the workers of advance_threads (g: barriers this worker
+        has passed; returns g + 1). A spinning worker leaves when the status is no
+        longer OK, and gives up with STALLED after SPIN_LIMIT spins (a worker that
+        never started would otherwise hang the process)."""
+        if ti.atomic_add(self.bar_count[None], 1) == self.n_workers - 1:
+            ti.atomic_sub(self.bar_count[None], self.n_workers)
+            ti.atomic_add(self.bar_gen[None], 1)
+        else:
+            spins = 0
+            while ti.atomic_or(self.bar_gen[None], 0) == g:
+                spins += 1
+                if ti.atomic_or(self.status[None], 0) != OK:
+                    break
+                if spins > self.spin_limit[None]:
+                    self.status[None] = STALLED
+        return g + 1
+
+    @ti.func
+    def share(self, tid):
+        """Slots [lo, hi) of worker tid (contiguous, equal counts)."""
+        n = self.n_alloc[None]
+        per = (n + self.n_workers - 1) // self.n_workers
+        lo = ti.min(tid * per, n)
+        return lo, ti.min(lo + per, n)

@@ -1,0 +1,231 @@
+"""Contact forces and ball stress (a mixin of Engine): gravity and wall contacts,
+ball pairs from the neighbour list, each ball's stress sum and its breakage
+criterion. The contact law itself is contact.py's (linear springs in series,
+incremental shear spring with a Coulomb cap, dashpots).
+"""
+import taichi as ti
+
+from ..breakage import Q_OVER_SIGMA
+from ..contact import dashpot, linear_law, series
+from .status import FORCE_CRITERION, Q_CRITERION
+
+
+class Forces:
+    @ti.func
+    def wall_forces(self, i, dt_inc, time, threaded: ti.template(), tid):
+        """Gravity and wall contacts of ball i at ``time`` (sets f, t of ball i).
+
+        What the ball exerts on each wall goes to worker ``tid``'s row of the wall
+        accumulators (acc_force, acc_torque, acc_power; one row when not threaded,
+        summed into the walls' loads after the pass): plain stores when ``threaded``
+        (only worker tid writes its row), atomic adds otherwise.
+        """
+        m = self.p.mass[i]
+        xi = self.p.x[i]
+        ri = self.contact_radius(i, time)
+        expanding = 0
+        if ti.static(self.grow):
+            self.rc[i] = ri
+            self.gap[i] = self.p.radius[i] - ri      # room it may regrow by, at most
+            expanding = self.regrow[None] and self.p.shrink[i] > 0.0
+        f = m * self.gravity[None]
+        tq = ti.Vector([0.0, 0.0, 0.0])
+        stress = ti.Matrix.zero(float, 3, 3)
+        fmax = 0.0
+        for k in range(self.n_walls):
+            touching = 0
+            if ti.static(self.grow):
+                if expanding and self.walls.active[k]:
+                    near, _n, gdist, _p = self.walls.closest(k, xi, self.p.radius[i], time)
+                    if near:
+                        self.gap[i] = ti.min(self.gap[i], gdist - ri)
+            if self.walls.active[k]:
+                hit, nrm, dist, wp = self.walls.closest(k, xi, ri, time)
+                if hit:
+                    touching = 1
+                    delta = ri - dist
+                    xc = xi + (ri - 0.5 * delta) * nrm
+                    vwall = self.walls.point_velocity(k, xc, time)
+                    vball = self.p.v[i] + self.p.w[i].cross(xc - xi)
+                    kn = series(self.p.kn_wall[i], self.walls.kn[k])
+                    ks = series(self.p.ks_wall[i], self.walls.ks[k])
+                    fc, fs, slide = linear_law(nrm, delta, vwall - vball, kn, ks,
+                                               dashpot(self.beta_n[None], m, kn),
+                                               dashpot(self.beta_s[None], m, ks),
+                                               self.walls.mu[k], self.wall_fs[i, k], dt_inc)
+                    self.wall_fs[i, k] = fs
+                    f += fc
+                    tq += (xc - xi).cross(fc)
+                    if ti.static(self.breakage):
+                        stress += (xc - xi).outer_product(fc)
+                        fmax = ti.max(fmax, fc.norm())
+                    tw = (xc - self.walls.reference(k, time)).cross(fc)
+                    if ti.static(threaded):   # plain stores: only worker tid writes its row
+                        self.acc_force[tid, k] = self.acc_force[tid, k] - fc
+                        self.acc_torque[tid, k] = self.acc_torque[tid, k] - tw
+                        self.acc_power[tid, k] = self.acc_power[tid, k] + fc.dot(vwall)
+                    else:
+                        self.acc_force[tid, k] -= fc
+                        self.acc_torque[tid, k] -= tw
+                        self.acc_power[tid, k] += fc.dot(vwall)
+            if not touching:
+                self.wall_fs[i, k] = ti.Vector([0.0, 0.0, 0.0])
+        self.p.f[i] = f
+        self.p.t[i] = tq
+        if ti.static(self.breakage):
+            self.stress_sum[i] = stress
+            self.max_force[i] = fmax
+
+    @ti.func
+    def contact_radius(self, i, time):
+        """Radius ball i has in its contacts: its radius (the mass-equivalent one),
+        except, when the engine is compiled with scaled contacts (``grow``), for a
+        fragment of relaxation 'inscribed', whose contact sphere is (1 - shrink) x
+        its radius for good, and one still growing into place (relaxation 'grow',
+        physics.md §4), whose contact radius grows linearly from grow0 x that at its
+        birth_time to all of it at relax_until. Its mass is the full fragment's
+        from birth."""
+        r = self.p.radius[i]
+        if ti.static(self.grow):
+            r *= 1.0 - self.p.shrink[i]
+            t = time
+            t1 = self.p.relax_until[i]
+            if t < t1:
+                g0 = self.p.grow0[i]
+                r *= 1.0 - (1.0 - g0) * (t1 - t) / (t1 - self.p.birth_time[i])
+        return r
+
+    @ti.func
+    def pass_radius(self, i):
+        """contact_radius(i) as the wall loop of this force pass stored it."""
+        r = self.p.radius[i]
+        if ti.static(self.grow):
+            r = self.rc[i]
+        return r
+
+    @ti.func
+    def pair_forces(self, i, dt_inc, cur, threaded: ti.template(), hi, c):
+        """Contacts of the pairs (i, j > i) in row i of list buffer ``cur``: adds to both balls.
+
+        threaded: row i belongs to a worker that owns balls up to ``hi`` (excl.);
+        a partner j >= hi belongs to a later worker, so its share (force on i,
+        lever arm from j) goes to cross slot c, c + 1, ... for its owner to
+        gather. Returns the next free cross slot.
+        """
+        xi = self.p.x[i]
+        ri = self.pass_radius(i)
+        mi = self.p.mass[i]
+        fi = ti.Vector([0.0, 0.0, 0.0])
+        ti_ = ti.Vector([0.0, 0.0, 0.0])
+        si = ti.Matrix.zero(float, 3, 3)
+        fmi = 0.0
+        for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
+            j = self.nb_j[cur, kk]
+            d = self.p.x[j] - xi
+            dist2 = d.norm_sqr()
+            rsum = ri + self.pass_radius(j)
+            if ti.static(self.grow):
+                if self.regrow[None] and self.p.active[j] and \
+                        (self.p.shrink[i] > 0.0 or self.p.shrink[j] > 0.0):
+                    gap = ti.sqrt(dist2) - rsum          # order-free: atomic min is exact
+                    ti.atomic_min(self.gap[i], gap)
+                    ti.atomic_min(self.gap[j], gap)
+            fs_new = ti.Vector([0.0, 0.0, 0.0])
+            fc = ti.Vector([0.0, 0.0, 0.0])
+            arm_j = ti.Vector([0.0, 0.0, 0.0])
+            if self.p.active[j] and dist2 < rsum * rsum:
+                dist = ti.sqrt(dist2)
+                nrm = d / dist
+                delta = rsum - dist
+                xc = xi + (ri - 0.5 * delta) * nrm
+                arm_j = xc - self.p.x[j]
+                vi = self.p.v[i] + self.p.w[i].cross(xc - xi)
+                vj = self.p.v[j] + self.p.w[j].cross(arm_j)
+                mj = self.p.mass[j]
+                mc = mi * mj / (mi + mj)
+                kn = series(self.p.kn[i], self.p.kn[j])
+                ks = series(self.p.ks[i], self.p.ks[j])
+                fc, fs, slide = linear_law(nrm, delta, vj - vi, kn, ks,
+                                           dashpot(self.beta_n[None], mc, kn),
+                                           dashpot(self.beta_s[None], mc, ks),
+                                           self.mu[None], self.nb_fs[cur, kk], dt_inc)
+                fs_new = fs
+                fi += fc
+                ti_ += (xc - xi).cross(fc)
+                if ti.static(self.breakage):
+                    si += (xc - xi).outer_product(fc)
+                    fmi = ti.max(fmi, fc.norm())
+                if ti.static(not threaded):
+                    self.apply_share(j, fc, arm_j, False)
+                elif j < hi:
+                    self.apply_share(j, fc, arm_j, True)
+            if ti.static(threaded):
+                if j >= hi:
+                    self.cross_j[c] = j
+                    self.cross_fc[c] = fc
+                    self.cross_arm[c] = arm_j
+                    c += 1
+            self.nb_fs[cur, kk] = fs_new
+        if ti.static(threaded):   # the worker owns ball i: plain read-modify-write
+            self.p.f[i] = self.p.f[i] + fi
+            if ti.static(self.rotation):
+                self.p.t[i] = self.p.t[i] + ti_
+            if ti.static(self.breakage):
+                self.stress_sum[i] = self.stress_sum[i] + si
+                self.max_force[i] = ti.max(self.max_force[i], fmi)
+        else:                     # atomic in parallel tasks (demoted in serial code)
+            self.p.f[i] += fi
+            if ti.static(self.rotation):
+                self.p.t[i] += ti_
+            if ti.static(self.breakage):
+                self.stress_sum[i] += si
+                ti.atomic_max(self.max_force[i], fmi)
+        return c
+
+    @ti.func
+    def apply_share(self, j, fc, arm_j, plain: ti.template()):
+        """Ball j's share of a contact whose force on its partner is fc (lever arm
+        from j): plain read-modify-write when one worker owns j, else atomic."""
+        if ti.static(plain):
+            self.p.f[j] = self.p.f[j] - fc
+            if ti.static(self.rotation):
+                self.p.t[j] = self.p.t[j] - arm_j.cross(fc)
+            if ti.static(self.breakage):
+                self.stress_sum[j] = self.stress_sum[j] - arm_j.outer_product(fc)
+                self.max_force[j] = ti.max(self.max_force[j], fc.norm())
+        else:
+            self.p.f[j] -= fc
+            if ti.static(self.rotation):
+                self.p.t[j] -= arm_j.cross(fc)
+            if ti.static(self.breakage):
+                self.stress_sum[j] -= arm_j.outer_product(fc)
+                ti.atomic_max(self.max_force[j], fc.norm())
+
+    @ti.func
+    def stress(self, i):
+        """Average stress of ball i from its last force pass (compression positive),
+        sigma = -(1/V) sym(sum_c (x_c - x_p) (x) F_c), taken for the ball's own size:
+        volume from its radius and lever arms scaled from its contact radius to it,
+        so a ball whose contact sphere is smaller (a growing or inscribed fragment)
+        under a platen load F reads q = 0.9003 F / d^2 with its own d, whatever its
+        contact radius (the arms are radial: x_c - x_p = (r_c - delta/2) n)."""
+        r = self.p.radius[i]
+        arm = 1.0
+        if ti.static(self.grow):
+            arm = r / self.rc[i]
+        S = self.stress_sum[i]
+        return -(S + S.transpose()) * (0.5 * arm / (4.0 / 3.0 * ti.math.pi * r ** 3))
+
+    @ti.func
+    def reaches_strength(self, i):
+        """Criterion of ball i: q >= 0.9 sigma_s, or max contact force >= sigma_s d^2."""
+        hit = 0
+        if ti.static(self.breakage == Q_CRITERION):
+            sigma = self.stress(i)
+            dev = sigma - sigma.trace() / 3.0 * ti.Matrix.identity(float, 3)
+            q = ti.sqrt((dev * dev).sum() / 3.0)
+            hit = q >= Q_OVER_SIGMA * self.p.strength[i]
+        if ti.static(self.breakage == FORCE_CRITERION):
+            d = 2.0 * self.p.radius[i]
+            hit = self.max_force[i] >= self.p.strength[i] * d * d
+        return hit

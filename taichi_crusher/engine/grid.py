@@ -1,0 +1,116 @@
+"""Dense-grid broadphase and the Verlet neighbour list (a mixin of Engine).
+
+Grid: a counting sort of the active balls into cells of edge >= 2 r_max + skin,
+so a ball's neighbours lie in its own and the 26 adjacent cells.
+
+Neighbour list: half list (j > i) in CSR form, two buffers selected by a parity
+flag. A rebuild counts rows into the spare buffer, sums them into row starts and
+checks the pair capacity (on overflow it stops with the current list intact: the
+host grows the engine and finishes the pending step), fills rows carrying each
+pair's shear-spring history over from the old buffer, then flips the parity.
+The step (step.py) runs these as its grid, count and fill phases.
+"""
+import taichi as ti
+
+from .status import PAIR_OVERFLOW
+
+
+class Grid:
+    @ti.func
+    def cell_of(self, x):
+        lo = ti.Vector(self.domain_lo)
+        ix = ti.cast(ti.floor((x - lo) / self.cell_size), ti.i32)
+        for d in ti.static(range(3)):
+            ix[d] = ti.math.clamp(ix[d], 0, self.dims[d] - 1)
+        return ix
+
+    @ti.func
+    def cell_id(self, ix):
+        return (ix[0] * self.dims[1] + ix[1]) * self.dims[2] + ix[2]
+
+    @ti.func
+    def build_grid(self):
+        """Counting sort of active balls into cells (serial: call inside a serial scope)."""
+        for cidx in range(self.n_cells):
+            self.cell_count[cidx] = 0
+        n = self.n_alloc[None]
+        for i in range(n):
+            if self.p.active[i]:
+                cid = self.cell_id(self.cell_of(self.p.x[i]))
+                self.cell_count[cid] = self.cell_count[cid] + 1   # plain: one thread builds
+        running = 0
+        for cidx in range(self.n_cells):
+            self.cell_start[cidx] = running
+            running += self.cell_count[cidx]
+            self.cell_count[cidx] = 0
+        self.cell_start[self.n_cells] = running
+        for i in range(n):
+            if self.p.active[i]:
+                cid = self.cell_id(self.cell_of(self.p.x[i]))
+                self.cell_items[self.cell_start[cid] + self.cell_count[cid]] = i
+                self.cell_count[cid] = self.cell_count[cid] + 1   # plain: one thread builds
+
+    @ti.func
+    def scan_row(self, i, fill: ti.template(), new, old):
+        """Visit neighbours j > i within r_i + r_j + skin; count them or fill row i."""
+        xi = self.p.x[i]
+        ri = self.p.radius[i]
+        base = self.cell_of(xi)
+        count = 0
+        k = self.row_start[new, i]
+        for o in range(27):
+            nb = base + ti.Vector([o // 9 - 1, (o // 3) % 3 - 1, o % 3 - 1])
+            inside = 1
+            for d in ti.static(range(3)):
+                if nb[d] < 0 or nb[d] >= self.dims[d]:
+                    inside = 0
+            if inside:
+                cid = self.cell_id(nb)
+                for s in range(self.cell_start[cid], self.cell_start[cid + 1]):
+                    j = self.cell_items[s]
+                    if j > i:
+                        cut = ri + self.p.radius[j] + self.skin
+                        if (self.p.x[j] - xi).norm_sqr() < cut * cut:
+                            if ti.static(fill):
+                                self.nb_j[new, k] = j
+                                fs = ti.Vector([0.0, 0.0, 0.0])
+                                for m in range(self.row_start[old, i], self.row_start[old, i + 1]):
+                                    if self.nb_j[old, m] == j:
+                                        fs = self.nb_fs[old, m]
+                                self.nb_fs[new, k] = fs
+                                k += 1
+                            else:
+                                count += 1
+        return count
+
+    @ti.func
+    def count_row(self, i, new, old):
+        """Rebuild step 1, per row: the pair count of row i into row_start[new, i + 1]."""
+        count = 0
+        if self.p.active[i]:
+            count = self.scan_row(i, False, new, old)
+        self.row_start[new, i + 1] = count
+
+    @ti.func
+    def sum_row_starts(self, new, n):
+        """Rebuild step 2 (serial): row counts -> row starts; PAIR_OVERFLOW if the
+        pairs exceed the capacity (the current list stays intact)."""
+        self.row_start[new, 0] = 0
+        for i in range(n):
+            self.row_start[new, i + 1] = self.row_start[new, i + 1] + self.row_start[new, i]
+        if self.row_start[new, n] > self.pair_capacity:
+            self.status[None] = PAIR_OVERFLOW
+
+    @ti.func
+    def fill_row(self, i, new, old):
+        """Rebuild step 3, per row: the pairs of row i with their history; x_build."""
+        if self.p.active[i]:
+            self.scan_row(i, True, new, old)
+        self.p.x_build[i] = self.p.x[i]
+
+    @ti.func
+    def flip_list(self, new):
+        """Rebuild step 4 (serial): the new buffer becomes the current list."""
+        self.parity[None] = new
+        self.need_rebuild[None] = 0
+        self.rebuilds[None] += 1

@@ -1,0 +1,163 @@
+"""Host-side operations on an engine's state (a mixin of Engine): the clock,
+reuse by a new scene, the pair list for tests, renumbering the slots, copying
+a smaller engine's state into a grown one.
+"""
+import numpy as np
+import taichi as ti
+from taichi.lang.util import to_numpy_type
+
+from ..walls import WallSet
+from .drivers import default_workers
+from .status import NO_BREAKAGE
+
+#: 0-d fields a grown engine takes over (the list state is rebuilt, not copied)
+CARRIED_SCALARS = ("n_alloc", "time", "epoch_time", "epoch_step", "dt", "beta_n", "beta_s", "mu",
+                   "alpha", "steps_done", "rebuilds", "exit_z", "exit_r2", "exited",
+                   "check_breakage", "max_speed2", "regrow")
+
+
+class Host:
+    def set_clock(self, time=None, dt=None, steps=None):
+        """Set the time, the step and / or the step count from the host; starts a new epoch."""
+        if time is not None:
+            self.time[None] = time
+        if dt is not None:
+            self.dt[None] = dt
+        if steps is not None:
+            self.steps_done[None] = steps
+        self.epoch_time[None] = self.time[None]
+        self.epoch_step[None] = self.steps_done[None]
+
+    @staticmethod
+    def key(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin, rotation=True,
+            local_damping=False, breakage=NO_BREAKAGE, grow=False, workers=None):
+        """Everything the compiled kernels depend on: equal keys can share an engine."""
+        return (int(capacity), int(pair_capacity), WallSet.shape_of(walls),
+                tuple(map(float, domain_lo)), tuple(map(float, domain_hi)), float(cell_size),
+                float(skin), bool(rotation), bool(local_damping), int(breakage),
+                bool(grow), default_workers() if workers is None else int(workers))
+
+    @ti.kernel
+    def _clear_lists(self):
+        for b, i in self.row_start:
+            self.row_start[b, i] = 0
+        for i, k in self.wall_fs:
+            self.wall_fs[i, k] = ti.Vector([0.0, 0.0, 0.0])
+
+    def reset(self, walls):
+        """Empty the engine for a new scene with walls of the same shape."""
+        self.walls.load(walls)
+        self.wall_specs = list(walls)
+        self.p.from_numpy({"x": np.zeros((0, 3))})
+        self._clear_lists()
+        for name in ("n_alloc", "status", "bad_ball", "steps_done", "epoch_step", "rebuilds",
+                     "parity", "exited", "broken_count", "regrow"):
+            getattr(self, name)[None] = 0
+        self.exit_z[None] = -np.inf
+        self.max_speed2[None] = np.inf
+        self.exit_r2[None] = 0.0
+        self.check_breakage[None] = 1
+        self.walls.frozen[None] = 0
+        for name in ("time", "epoch_time", "dt", "beta_n", "beta_s", "mu", "alpha"):
+            getattr(self, name)[None] = 0.0
+        self.disp_part.fill(0.0)
+        self.need_rebuild[None] = 1
+        self.gravity[None] = [0.0, 0.0, -9.81]
+
+    # ------------------------------------------------------------------ host side
+    def pairs(self):
+        """Current neighbour pairs (i, j), i < j, as an (P, 2) int array (for tests)."""
+        cur = int(self.parity[None])
+        n = int(self.n_alloc[None])
+        start = self.row_start.to_numpy()[cur, : n + 1]
+        nbj = self.nb_j.to_numpy()[cur, : start[-1]]
+        rows = np.repeat(np.arange(n), np.diff(start))
+        return np.column_stack([rows, nbj])
+
+    def cell_order(self):
+        """Allocated slots ordered by grid cell (x-major, as the grid numbers its
+        cells), inactive slots last; a stable sort, so balls of one cell keep
+        their relative order."""
+        n = int(self.n_alloc[None])
+        data = self.p.to_numpy(n)
+        ix = np.floor((data["x"] - np.asarray(self.domain_lo)) / self.cell_size).astype(np.int64)
+        ix = np.clip(ix, 0, np.asarray(self.dims) - 1)
+        cid = (ix[:, 0] * self.dims[1] + ix[:, 1]) * self.dims[2] + ix[:, 2]
+        cid[data["active"] == 0] = self.n_cells
+        return np.argsort(cid, kind="stable")
+
+    def permute(self, order):
+        """Renumber the allocated slots: new slot k holds old slot order[k].
+
+        Ball data, wall contact history and the pair list (with its shear
+        history, re-oriented where a pair's lower slot changes) move with the
+        balls; the list is rebuilt at the next step. Idents do not change.
+        """
+        n = int(self.n_alloc[None])
+        order = np.asarray(order, np.int64)
+        if not np.array_equal(np.sort(order), np.arange(n)):
+            raise ValueError("permute: order must be a permutation of the allocated slots")
+        if int(self.broken_count[None]):
+            raise RuntimeError("permute: broken balls are pending (handle them first)")
+        data = self.p.to_numpy(n)
+        self.p.from_numpy({name: values[order] for name, values in data.items()})
+        wfs = self.wall_fs.to_numpy()
+        wfs[:n] = wfs[order]
+        self.wall_fs.from_numpy(wfs)
+        new_of = np.empty(n, np.int64)
+        new_of[order] = np.arange(n)
+        cur = int(self.parity[None])
+        start = self.row_start.to_numpy()[cur, : n + 1]
+        npairs = int(start[-1])
+        rows = new_of[np.repeat(np.arange(n), np.diff(start))]
+        cols = new_of[self.nb_j.to_numpy()[cur, :npairs]]
+        fs = self.nb_fs.to_numpy()[cur, :npairs]
+        flip = rows > cols                      # the history is stored as the force on the row ball
+        rows, cols = np.where(flip, cols, rows), np.where(flip, rows, cols)
+        fs = np.where(flip[:, None], -fs, fs)
+        by_row = np.lexsort((cols, rows))
+        rs = self.row_start.to_numpy()
+        rs[cur, 0] = 0
+        rs[cur, 1: n + 1] = np.cumsum(np.bincount(rows, minlength=n))
+        rs[cur, n + 1:] = npairs
+        nbj = self.nb_j.to_numpy()
+        nbj[cur, :npairs] = cols[by_row]
+        nbf = self.nb_fs.to_numpy()
+        nbf[cur, :npairs] = fs[by_row]
+        self.row_start.from_numpy(rs)
+        self.nb_j.from_numpy(nbj)
+        self.nb_fs.from_numpy(nbf)
+        self.need_rebuild[None] = 1
+
+    def copy_from(self, other):
+        """Copy balls, scalars, wall state and contact history from ``other``."""
+        n = int(other.n_alloc[None])
+        self.p.from_numpy(other.p.to_numpy(n))
+        for name in CARRIED_SCALARS:
+            getattr(self, name)[None] = getattr(other, name)[None]
+        self.gravity[None] = other.gravity[None].to_numpy().tolist()
+        for name in ("active", "force", "torque", "power", "work", "impulse", "gyration",
+                     "frozen", "frozen_time"):
+            getattr(self.walls, name).copy_from(getattr(other.walls, name))
+        self.walls.pose_valid[None] = 0
+        real = to_numpy_type(self.wall_fs.dtype)
+        wfs = np.zeros((self.capacity, max(self.n_walls, 1), 3), real)
+        wfs[:n] = other.wall_fs.to_numpy()[:n]
+        self.wall_fs.from_numpy(wfs)
+        # carry the current neighbour list into buffer 0 (so a rebuild finds its history)
+        cur = int(other.parity[None])
+        start = other.row_start.to_numpy()[cur, : n + 1]
+        npairs = int(start[-1])
+        if npairs <= self.pair_capacity:
+            rs = np.zeros((2, self.capacity + 1), np.int32)
+            rs[0, : n + 1] = start
+            rs[0, n + 1:] = npairs
+            nbj = np.zeros((2, self.pair_capacity), np.int32)
+            nbj[0, :npairs] = other.nb_j.to_numpy()[cur, :npairs]
+            nbf = np.zeros((2, self.pair_capacity, 3), real)
+            nbf[0, :npairs] = other.nb_fs.to_numpy()[cur, :npairs]
+            self.row_start.from_numpy(rs)
+            self.nb_j.from_numpy(nbj)
+            self.nb_fs.from_numpy(nbf)
+            self.parity[None] = 0
+        self.need_rebuild[None] = 1

@@ -1,0 +1,275 @@
+"""The time step, written once (a mixin of Engine).
+
+Velocity Verlet (Allen & Tildesley 1987, as in most DEM codes), as the phases of
+:meth:`Step.step_phases`, which every driver runs (drivers.py):
+
+    phase   every ball of the worker              then once (worker 0)
+    -----   ------------------------------------  ----------------------------------
+    move    kick v += dt/2 F/m, w += dt/2 T/I;    clock to the step's end; flag a
+            drift x += v dt; domain, speed and    list rebuild if a ball moved more
+            exit checks                           than half the skin since the last
+    grid                                          (rebuild) counting sort into cells
+    count   (rebuild) count its neighbour row     (rebuild) row starts; pair capacity
+    fill    (rebuild) fill its row, carrying      (rebuild) flip to the new list
+            shear histories over
+    walls   gravity and wall contacts (sets F, T)
+    pairs   ball-ball contacts from its row
+            (adds to both balls)
+    gather  (threaded) the shares other workers
+            left for its balls
+    finish  local damping, kick, breakage test    wall loads from the workers' rows;
+                                                  step count; wall work and impulse
+
+A driver hands each worker a range of slots; the serial and parallel drivers
+have one worker (0) owning every slot. Between phases the threaded driver waits
+at a barrier where the next phase reads what other workers wrote (``sync``); in
+the serial and parallel drivers phases simply follow each other. PRIME (forces
+for the current state, no spring loading, no kick) and COMPLETE (finish a step
+that a pair overflow stopped after its move) run the phases from grid on.
+"""
+import taichi as ti
+
+from .status import ESCAPED, NON_FINITE, OK, OUT_OF_DOMAIN, PRIME, STEP, TOO_FAST
+
+
+class Step:
+    # ------------------------------------------------------------ the step
+    @ti.func
+    def step_phases(self, mode, tid, lo, hi, threaded: ti.template(), g):
+        """One step (mode STEP), or PRIME / COMPLETE, for worker ``tid``'s slots
+        [lo, hi); ``g``: barriers this worker has passed (returned updated)."""
+        dt = self.dt[None]
+        dt_inc = dt
+        if mode == PRIME:
+            dt_inc = 0.0
+        kick = mode != PRIME
+        # move (a plain read of the status in the slot loops: it only skips work)
+        for i in range(lo, hi):
+            if mode == STEP and self.status[None] == OK and self.p.active[i]:
+                self.move_ball(i, dt, tid, threaded)
+        g = self.sync(g, threaded, True)
+        if tid == 0 and self.ok():
+            self.move_once(mode)
+        g = self.sync(g, threaded, True)
+        # grid, count, fill: rebuild the neighbour list if flagged
+        rebuild = self.need_rebuild[None] == 1
+        new = 1 - self.parity[None]
+        if tid == 0 and rebuild and self.ok():
+            self.build_grid()
+        g = self.sync(g, threaded, rebuild)
+        go = rebuild and self.ok()
+        for i in range(lo, hi):
+            if go:
+                self.count_row(i, new, 1 - new)
+        g = self.sync(g, threaded, rebuild)
+        if tid == 0 and rebuild and self.ok():
+            self.sum_row_starts(new, self.n_alloc[None])
+        g = self.sync(g, threaded, rebuild)
+        go = rebuild and self.ok()        # not past a pair overflow
+        for i in range(lo, hi):
+            if go:
+                self.fill_row(i, new, 1 - new)
+        g = self.sync(g, threaded, rebuild)
+        if tid == 0 and rebuild and self.ok():
+            self.flip_list(new)
+        g = self.sync(g, threaded, rebuild)
+        # walls
+        time = self.time[None]
+        self.clear_wall_rows(tid, threaded, time)
+        go = self.ok()
+        for i in range(lo, hi):
+            if go and self.p.active[i]:
+                self.wall_forces(i, dt_inc, time, threaded, tid)
+        g = self.sync(g, threaded, ti.static(self.grow))   # pairs read every contact radius
+        # pairs
+        cur = self.parity[None]
+        go = self.ok()
+        if ti.static(threaded):      # cross slots: a running cursor over the worker's rows
+            c = self.row_start[cur, lo]
+            for i in range(lo, hi):
+                if go and self.p.active[i]:
+                    c = self.pair_forces(i, dt_inc, cur, True, hi, c)
+            self.cross_end[tid] = c
+        else:
+            for i in range(lo, hi):
+                if go and self.p.active[i]:
+                    self.pair_forces(i, dt_inc, cur, False, hi, 0)
+        g = self.sync(g, threaded, True)
+        # gather
+        if ti.static(threaded):
+            self.gather_shares(tid, lo, hi)
+        # finish
+        go = self.ok()
+        for i in range(lo, hi):
+            if go and self.p.active[i]:
+                self.finish_ball(i, kick)
+        g = self.sync(g, threaded, True)
+        if tid == 0 and self.ok():
+            self.finish_once(kick)
+        g = self.sync(g, threaded, True)
+        return g
+
+    @ti.func
+    def ok(self):
+        return ti.atomic_or(self.status[None], 0) == OK
+
+    @ti.func
+    def sync(self, g, threaded: ti.template(), needed):
+        """Barrier of the threaded driver where ``needed`` (the same for every worker)."""
+        if ti.static(threaded):
+            if needed:
+                g = self.barrier(g)
+        return g
+
+    # ------------------------------------------------------------ move
+    @ti.func
+    def clock(self, step):
+        """Simulated time after ``step`` steps (the epoch's time plus whole steps of dt)."""
+        return self.epoch_time[None] + ti.cast(step - self.epoch_step[None], float) * self.dt[None]
+
+    @ti.func
+    def kick(self, i, h):
+        # plain read-modify-write (no atomics): ball i belongs to one thread
+        self.p.v[i] = self.p.v[i] + h * self.p.f[i] / self.p.mass[i]
+        if ti.static(self.rotation):
+            self.p.w[i] = self.p.w[i] + h * self.p.t[i] / self.p.inertia[i]
+
+    @ti.func
+    def move_ball(self, i, dt, tid, threaded: ti.template()):
+        """Kick and drift active ball i over the step from the current time; check
+        it (domain, speed bound, exit); keep the worker's largest squared
+        displacement since the last list build."""
+        time = self.time[None]
+        self.kick(i, 0.5 * dt)
+        self.p.x[i] = self.p.x[i] + dt * self.p.v[i]
+        x = self.p.x[i]
+        out = 0
+        for d in ti.static(range(3)):
+            if not (x[d] >= self.domain_lo[d] and x[d] <= self.domain_hi[d]):
+                out = 1
+        if out:
+            code = OUT_OF_DOMAIN
+            if ti.math.isnan(x).any() or ti.math.isinf(x).any():
+                code = NON_FINITE
+            self.status[None] = code
+            self.bad_ball[None] = i
+        elif self.p.v[i].norm_sqr() > self.max_speed2[None]:
+            self.status[None] = TOO_FAST
+            self.bad_ball[None] = i
+        elif x[2] < self.exit_z[None]:
+            if x[0] * x[0] + x[1] * x[1] < self.exit_r2[None]:
+                self.p.active[i] = 0
+                self.p.exit_time[i] = time + dt
+                ti.atomic_add(self.exited[None], 1)
+            else:
+                self.status[None] = ESCAPED
+                self.bad_ball[None] = i
+        d2 = (x - self.p.x_build[i]).norm_sqr()
+        if ti.static(threaded):      # only worker tid writes its entry
+            self.disp_part[tid] = ti.max(self.disp_part[tid], d2)
+        else:
+            ti.atomic_max(self.disp_part[tid], d2)
+
+    @ti.func
+    def move_once(self, mode):
+        """The clock to the step's end and the rebuild flag (PRIME, COMPLETE: rebuild)."""
+        if mode == STEP:
+            self.time[None] = self.clock(self.steps_done[None] + 1)
+            for t in range(self.n_workers):
+                if self.disp_part[t] > 0.25 * self.skin * self.skin:
+                    self.need_rebuild[None] = 1
+                self.disp_part[t] = 0.0
+        else:
+            self.need_rebuild[None] = 1
+
+    # ------------------------------------------------------------ walls, gather
+    @ti.func
+    def clear_wall_rows(self, tid, threaded: ti.template(), time):
+        """Worker tid's wall accumulators to zero (one worker: every row, so that rows
+        a threaded launch filled earlier do not count) and the walls' poses at
+        ``time`` (every worker stores the same poses)."""
+        if ti.static(threaded):
+            self.walls.cache_poses(time)
+            for k in range(self.n_walls):
+                self.clear_wall_row(tid, k)
+        else:
+            if self.ok():
+                self.walls.cache_poses(time)
+                for t in range(self.n_workers):
+                    for k in range(self.n_walls):
+                        self.clear_wall_row(t, k)
+
+    @ti.func
+    def clear_wall_row(self, tid, k):
+        self.acc_force[tid, k] = ti.Vector([0.0, 0.0, 0.0])
+        self.acc_torque[tid, k] = ti.Vector([0.0, 0.0, 0.0])
+        self.acc_power[tid, k] = 0.0
+
+    @ti.func
+    def gather_shares(self, tid, lo, hi):
+        """Threaded: add the contact shares that earlier workers left in their cross
+        slots for this worker's balls (a later worker's partners are never earlier)."""
+        cur = self.parity[None]
+        for t in range(tid):
+            lo_t, _ = self.share(t)
+            for cc in range(self.row_start[cur, lo_t], self.cross_end[t]):
+                j = self.cross_j[cc]
+                if j >= lo and j < hi:
+                    self.apply_share(j, self.cross_fc[cc], self.cross_arm[cc], True)
+
+    # ------------------------------------------------------------ finish
+    @ti.func
+    def finish_ball(self, i, kick):
+        """Local damping, the closing half kick (if ``kick``), the breakage test of ball i."""
+        if ti.static(self.local_damping):
+            a = self.alpha[None]
+            f = self.p.f[i]
+            v = self.p.v[i]
+            tq = self.p.t[i]
+            w = self.p.w[i]
+            for d in ti.static(range(3)):
+                f[d] -= a * ti.abs(f[d]) * ti.math.sign(v[d])
+                tq[d] -= a * ti.abs(tq[d]) * ti.math.sign(w[d])
+            self.p.f[i] = f
+            self.p.t[i] = tq
+        if kick:
+            self.kick(i, 0.5 * self.dt[None])
+        if ti.static(self.grow):
+            if kick and self.regrow[None] and self.p.shrink[i] > 0.0:
+                # regrow into half the smallest gap (a neighbour may grow into the
+                # other half): no new overlap, so no energy is injected
+                r = self.p.radius[i]
+                rc = ti.min(r, self.rc[i] + 0.5 * ti.max(self.gap[i], 0.0))
+                self.p.shrink[i] = ti.max(1.0 - rc / r, 0.0)
+        if ti.static(self.breakage):
+            if self.check_breakage[None] and self.p.strength[i] > 0.0:
+                if self.reaches_strength(i):
+                    slot = ti.atomic_add(self.broken_count[None], 1)
+                    self.broken[slot] = i
+
+    @ti.func
+    def finish_once(self, kick):
+        """The walls' loads from the workers' rows; with ``kick`` the step is done:
+        count it and integrate the walls' work and angular impulse over it.
+
+        The force pass of a step evaluates the contacts at the new positions with
+        the wall's velocity at the step's end; power x dt is the work over that
+        step (a rectangle rule: exact for a wall at constant force), so the sum
+        over steps is the wall's work, not a sample of its instantaneous power."""
+        dt = self.dt[None]
+        for k in range(self.n_walls):
+            force = ti.Vector([0.0, 0.0, 0.0])
+            torque = ti.Vector([0.0, 0.0, 0.0])
+            power = 0.0
+            for t in range(self.n_workers):
+                force += self.acc_force[t, k]
+                torque += self.acc_torque[t, k]
+                power += self.acc_power[t, k]
+            self.walls.force[k] = force
+            self.walls.torque[k] = torque
+            self.walls.power[k] = power
+            if kick:
+                self.walls.work[k] += power * dt
+                self.walls.impulse[k] += torque * dt
+        if kick:
+            self.steps_done[None] += 1

@@ -38,10 +38,9 @@ breakage:
   size_exponent_b: -1.1
   weibull_modulus: 2.65
   d_min_mm: 4.0
-  relaxation: grow
-  freeze_tolerance: 0.01
+  relaxation: expand
   freeze_max_cycles: 5000
-  freeze_energy_tolerance: 0.0001
+  freeze_energy_tolerance: 1.0
   grow_speed_m_s: 0.5
   seed: 7
 numerics:

@@ -3,26 +3,30 @@
 Velocity Verlet (Allen & Tildesley 1987, as in most DEM codes), as the phases of
 :meth:`Step.step_phases`, which every driver runs (drivers.py):
 
-    phase   every ball of the worker              then once (worker 0)
+    phase   every ball of the worker              then once (every worker, the same)
     -----   ------------------------------------  ----------------------------------
-    move    kick v += dt/2 F/m, w += dt/2 T/I;    clock to the step's end; flag a
-            drift x += v dt; domain, speed and    list rebuild if a ball moved more
-            exit checks                           than half the skin since the last
-    grid                                          (rebuild) counting sort into cells
-    count   (rebuild) count its neighbour row     (rebuild) row starts; pair capacity
-    fill    (rebuild) fill its row, carrying      (rebuild) flip to the new list
+    move    kick v += dt/2 F/m, w += dt/2 T/I;    clock to the step's end; a list
+            drift x += v dt; domain, speed and    rebuild if a ball moved more than
+            exit checks                           half the skin since the last
+    grid                                          (rebuild, worker 0) counting sort
+    count   (rebuild) count its neighbour row     (rebuild, worker 0) row starts;
+                                                  pair capacity
+    fill    (rebuild) fill its row, carrying      (rebuild, worker 0) flip the list
             shear histories over
     walls   gravity and wall contacts (sets F, T)
     pairs   ball-ball contacts from its row
             (adds to both balls)
     gather  (threaded) the shares other workers
             left for its balls
-    finish  local damping, kick, breakage test    wall loads from the workers' rows;
-                                                  step count; wall work and impulse
+    finish  local damping, kick, breakage test    (worker 0) wall loads from the
+                                                  workers' rows; step count; wall
+                                                  work and impulse
 
 A driver hands each worker a range of slots; the serial and parallel drivers
 have one worker (0) owning every slot. Between phases the threaded driver waits
-at a barrier where the next phase reads what other workers wrote (``sync``); in
+at a barrier where the next phase reads what other workers wrote (``sync``:
+after the moves, after the pair contacts, at the step's end, and between the
+rebuild's parts; between wall and pair contacts when contact radii are scaled); in
 the serial and parallel drivers phases simply follow each other. PRIME (forces
 for the current state, no spring loading, no kick) and COMPLETE (finish a step
 that a pair overflow stopped after its move) run the phases from grid on.
@@ -44,15 +48,20 @@ class Step:
             dt_inc = 0.0
         kick = mode != PRIME
         # move (a plain read of the status in the slot loops: it only skips work)
+        if ti.static(threaded):
+            self.disp_part[tid] = 0.0          # own entry: the others may still be read
+        else:
+            for t in range(self.n_workers):    # every entry (a threaded launch filled them)
+                self.disp_part[t] = 0.0
         for i in range(lo, hi):
             if mode == STEP and self.status[None] == OK and self.p.active[i]:
                 self.move_ball(i, dt, tid, threaded)
         g = self.sync(g, threaded, True)
+        # every worker takes the same decision from the same values (no barrier)
+        rebuild, time = self.move_decision(mode)
         if tid == 0 and self.ok():
-            self.move_once(mode)
-        g = self.sync(g, threaded, True)
+            self.time[None] = time
         # grid, count, fill: rebuild the neighbour list if flagged
-        rebuild = self.need_rebuild[None] == 1
         new = 1 - self.parity[None]
         if tid == 0 and rebuild and self.ok():
             self.build_grid()
@@ -74,7 +83,6 @@ class Step:
             self.flip_list(new)
         g = self.sync(g, threaded, rebuild)
         # walls
-        time = self.time[None]
         self.clear_wall_rows(tid, threaded, time)
         go = self.ok()
         for i in range(lo, hi):
@@ -103,8 +111,7 @@ class Step:
         for i in range(lo, hi):
             if go and self.p.active[i]:
                 self.finish_ball(i, kick)
-        g = self.sync(g, threaded, True)
-        if tid == 0 and self.ok():
+        if tid == 0 and self.ok():        # reads the wall rows, complete since the pairs
             self.finish_once(kick)
         g = self.sync(g, threaded, True)
         return g
@@ -171,16 +178,20 @@ class Step:
             ti.atomic_max(self.disp_part[tid], d2)
 
     @ti.func
-    def move_once(self, mode):
-        """The clock to the step's end and the rebuild flag (PRIME, COMPLETE: rebuild)."""
+    def move_decision(self, mode):
+        """(rebuild the list?, the time at the step's end): a rebuild when the host
+        flagged one or some ball moved more than half the skin since the last build
+        (PRIME, COMPLETE: always, at the current time)."""
+        rebuild = self.need_rebuild[None] == 1
+        time = self.time[None]
         if mode == STEP:
-            self.time[None] = self.clock(self.steps_done[None] + 1)
+            time = self.clock(self.steps_done[None] + 1)
             for t in range(self.n_workers):
                 if self.disp_part[t] > 0.25 * self.skin * self.skin:
-                    self.need_rebuild[None] = 1
-                self.disp_part[t] = 0.0
+                    rebuild = True
         else:
-            self.need_rebuild[None] = 1
+            rebuild = True
+        return rebuild, time
 
     # ------------------------------------------------------------ walls, gather
     @ti.func

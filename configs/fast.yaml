@@ -3,7 +3,7 @@
 # time step of 0.5 instead of 0.2 of the critical one. Chosen with relaxation
 # 'grow' on one case (results/accuracy/, made at 97f619e: stale). With the
 # default relaxation 'expand' (results/relaxation/, seeds 1-3) it gives P50
-# 16.7 mm and 229 events against 16.3 mm and 306 events at the paper's
+# 16.7 mm and 229 events against 16.5 mm and 277 events at the paper's
 # fidelity: whether it keeps the sweeps' effects is the issue "Every paper
 # finding checked at the paper's fidelity...".
 scene: crusher

@@ -2,9 +2,9 @@
 # the paper's chamber (Table 1, CSS 15 mm, 300 rpm) and feed (200 balls of
 # 14-28 mm) with breakage (Table 4 strengths, triple split, expand relaxation),
 # with the fast preset of configs/fast.yaml: E = 5 GPa (14x softer than the
-# paper's rock) and dt = 0.5 of the critical step, measured 10.9x faster than
-# the full-fidelity configs/paper.yaml with the product PSD within 1.6 points
-# (results/accuracy/). Units as the key names say (mm, deg, rpm, GPa).
+# paper's rock) and dt = 0.5 of the critical step (with expand: P50 16.7 mm
+# against 16.5 at the full-fidelity configs/paper.yaml, in about a tenth of its
+# CPU time; results/relaxation/). Units as the key names say (mm, deg, rpm, GPa).
 # ParaView snapshots every 0.05 s of simulated time (drop snapshot_every_s: none).
 scene: crusher
 geometry: {css_mm: 15}

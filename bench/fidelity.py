@@ -28,6 +28,7 @@ import yaml
 
 from taichi_crusher import psd as stats, sweep
 from taichi_crusher.io import write_csv, write_text
+from relaxation import md
 from throughput import commit as this_commit
 from throughput import machine
 
@@ -123,18 +124,6 @@ def verdicts(eff):
                          **{f"keeps_{c}": k for c, k in zip(STATS, keeps)},
                          keeps_all=all(keeps)))
     return pd.DataFrame(rows)
-
-
-def fmt(v):
-    if isinstance(v, (float, np.floating)):
-        return "" if np.isnan(v) else f"{v:.3g}"
-    return str(v)
-
-
-def md(df, cols):
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    lines += ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for _, r in df.iterrows()]
-    return "\n".join(lines)
 
 
 def main():

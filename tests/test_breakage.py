@@ -22,6 +22,18 @@ def platen_scene(strength, speed=0.01, criterion=Q_CRITERION, half_box=0.03):
     return sim
 
 
+def cube_walls(speed=0.0, **kw):
+    """Six planes p<axis><sign> bounding the cube [-R, R]^3, each moving inwards at ``speed``."""
+    cube = []
+    for axis in range(3):
+        for sign in (1, -1):
+            n = np.zeros(3)
+            n[axis] = sign
+            cube.append(walls.Plane(name=f"p{axis}{sign}", point=tuple(-R * n), normal=tuple(n),
+                                    velocity=tuple(speed * n), **kw))
+    return cube
+
+
 def ball_stress(sim, slot=0):
     S = sim.engine.stress_sum.to_numpy()[slot]
     r = sim.engine.p.radius[slot]
@@ -95,13 +107,7 @@ def test_contact_force_criterion_breaks_at_sigma_d2():
 def test_hydrostatic_load_never_breaks():
     """Six equal forces along three axes: q = 0 to round-off, no breakage at any load."""
     speed = 0.01
-    cube = []
-    for axis in range(3):
-        for sign in (1, -1):
-            n = np.zeros(3)
-            n[axis] = sign
-            cube.append(walls.Plane(name=f"p{axis}{sign}", point=tuple(-R * n),
-                                    normal=tuple(n), velocity=tuple(speed * n), friction=0.0))
+    cube = cube_walls(speed=speed, friction=0.0)
     sim = Simulation(domain=([-0.03] * 3, [0.03] * 3), walls=cube, max_radius=R,
                      gravity=NO_GRAVITY, kernel_mode="serial", breakage=Q_CRITERION)
     sim.add_balls([[0, 0, 0]], R, strength=[1e3])      # 1 kPa: any deviator would break it
@@ -227,14 +233,7 @@ def test_freeze_without_room_ends_jammed_not_at_the_cap():
     apart (the 84 % and 67 % radius pieces overlap even in opposite corners): the
     freeze stops as 'jammed' when its overlap energy stops falling, well before
     the cycle cap, and counts as unrelaxed."""
-    cube = []
-    for axis in range(3):
-        for sign in (1, -1):
-            n = np.zeros(3)
-            n[axis] = sign
-            cube.append(walls.Plane(name=f"p{axis}{sign}", point=tuple(-R * n),
-                                    normal=tuple(n)))
-    sim, b = freeze_split(ball_walls=cube)
+    sim, b = freeze_split(ball_walls=cube_walls())
     log = b.last_freeze
     assert log.end == "jammed" and b.freezes_unrelaxed == 1
     assert log.cycles < 20000

@@ -9,6 +9,17 @@ from ..contact import series
 
 
 class Diagnostics:
+    @ti.func
+    def partner(self, i, a, b):
+        """Ball i's partner in the list pair (a, b) (rows hold j > a only, so a ball's
+        pairs are in its own row and in earlier rows); -1 if the pair is not i's."""
+        j = -1
+        if a == i:
+            j = b
+        elif b == i:
+            j = a
+        return j
+
     @ti.kernel
     def stress_of(self, i: ti.i32) -> ti.types.matrix(3, 3, float):
         """stress(i) for the host (the breakage pass reads it for the balls that broke)."""
@@ -39,12 +50,7 @@ class Diagnostics:
         cur = self.parity[None]
         for a in range(self.n_alloc[None]):
             for kk in range(self.row_start[cur, a], self.row_start[cur, a + 1]):
-                b = self.nb_j[cur, kk]
-                j = -1
-                if a == i:
-                    j = b
-                elif b == i:
-                    j = a
+                j = self.partner(i, a, self.nb_j[cur, kk])
                 if j >= 0 and self.p.active[j]:
                     ti.atomic_min(free, (self.p.x[j] - xi).norm() - self.pass_radius(j))
         time = self.time[None]
@@ -160,12 +166,7 @@ class Diagnostics:
         ri = self.pass_radius(i)
         for a in range(self.n_alloc[None]):
             for kk in range(self.row_start[cur, a], self.row_start[cur, a + 1]):
-                b = self.nb_j[cur, kk]
-                j = -1
-                if a == i:
-                    j = b
-                elif b == i:
-                    j = a
+                j = self.partner(i, a, self.nb_j[cur, kk])
                 if j >= 0 and self.p.active[j]:
                     delta = ri + self.pass_radius(j) - (self.p.x[j] - xi).norm()
                     if delta > 0.0:

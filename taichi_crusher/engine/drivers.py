@@ -131,11 +131,3 @@ class Drivers:
                 if spins > self.spin_limit[None]:
                     self.status[None] = STALLED
         return g + 1
-
-    @ti.func
-    def share(self, tid):
-        """Slots [lo, hi) of worker tid (contiguous, equal counts)."""
-        n = self.n_alloc[None]
-        per = (n + self.n_workers - 1) // self.n_workers
-        lo = ti.min(tid * per, n)
-        return lo, ti.min(lo + per, n)

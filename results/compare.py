@@ -4,7 +4,9 @@ Reads results/<sweep>/summary.csv and psd.csv for the sweeps that exist and
 writes results/paper_checks.md: per setting the mean and the range over the
 replicate seeds of P50, P80, breakage events and fines, and for each finding
 of the paper whether the effect is there and whether it is larger than the
-scatter between seeds (the largest seed range of the settings compared).
+scatter between seeds (the sum of the seed ranges of the two settings
+compared), and whether the three strength parameters rank as the paper says
+(b > sigma0 > m in their effect on the product).
 
     python results/compare.py
 """
@@ -66,7 +68,7 @@ def trend(mean, scatter, col, a, b):
     if a not in mean.index or b not in mean.index:
         return np.nan, np.nan
     diff = float(mean.loc[b, col] - mean.loc[a, col])
-    noise = float(max(scatter.loc[a, col], scatter.loc[b, col]))
+    noise = float(scatter.loc[a, col] + scatter.loc[b, col])
     return diff, noise
 
 
@@ -82,12 +84,92 @@ def verdict(diff, noise, sign):
             "same direction, within the seed scatter" if there else "not reproduced")
 
 
+#: the paper's strength parameters, strongest first (its conclusion: b most, m least)
+PAPER_RANKING = (("b", "size_exponent", "breakage.size_exponent_b", -0.5, -1.7),
+                 ("sigma0", "sigma0", "breakage.sigma0_ref_mpa", 0.8, 80.0),
+                 ("m", "weibull_modulus", "breakage.weibull_modulus", 2.65, 5.0))
+RANK_STATS = ("P50_mm", "P80_mm", "breakage_events", "psd_shift_pct")
+
+
+def psd_shift(psd, s, axis, a, b):
+    """Largest difference of the mean % passing between settings a and b over the
+    sieves, and the sum of the two seed ranges at that sieve."""
+    done = psd.merge(s[["case", axis]], on="case")
+    g = done.groupby([axis, "sieve_mm"])["product_passing_pct"]
+    mean = g.mean().unstack(0)
+    rng = (g.max() - g.min()).unstack(0)
+    if a not in mean.columns or b not in mean.columns:
+        return np.nan, np.nan
+    diff = (mean[b] - mean[a]).to_numpy()
+    k = int(np.nanargmax(np.abs(diff)))
+    return float(abs(diff[k])), float(rng[a].to_numpy()[k] + rng[b].to_numpy()[k])
+
+
+def strength_effects(loaded):
+    """{parameter: {stat: (|effect|, scatter)}} between the extreme settings of each
+    strength sweep; ``loaded``: {sweep name: (summary, psd)} (failed runs left out)."""
+    out = {}
+    for name, sweep_name, axis, a, b in PAPER_RANKING:
+        if loaded.get(sweep_name) is None:
+            continue
+        s, psd = loaded[sweep_name]
+        s = s[~sweep.failed(s)]
+        _, mean, scatter = table(s, psd, axis)
+        eff = {}
+        for col in RANK_STATS[:3]:
+            diff, noise = trend(mean, scatter, col, a, b)
+            eff[col] = (abs(diff), noise)
+        eff["psd_shift_pct"] = psd_shift(psd, s, axis, a, b)
+        out[name] = eff
+    return out
+
+
+def rank_verdict(effects, stat):
+    """Does |effect| fall in the paper's order (b > sigma0 > m) for one statistic,
+    each step beyond the sum of the two scatters? Returns (order found, verdict)."""
+    names = [n for n, *_ in PAPER_RANKING]
+    if any(n not in effects or np.isnan(effects[n][stat][0]) for n in names):
+        return "", "no data"
+    size = {n: effects[n][stat][0] for n in names}
+    found = " > ".join(sorted(names, key=lambda n: -size[n]))
+    steps = list(zip(names[:-1], names[1:]))
+    right = all(size[hi] > size[lo] for hi, lo in steps)
+    clear = all(size[hi] - size[lo] > effects[hi][stat][1] + effects[lo][stat][1]
+                for hi, lo in steps)
+    if right and clear:
+        return found, "reproduced"
+    if right:
+        return found, "same order, within the seed scatter"
+    return found, "not reproduced"
+
+
+def ranking_lines(loaded):
+    effects = strength_effects(loaded)
+    lines = ["## Ranking of the strength parameters: b > sigma0 > m", "",
+             "The paper: 'size effect factor b has the greatest influence to the product size "
+             "distribution and Weibull modulus m has the least'. Effect of each parameter: the "
+             "change between the extreme settings of its sweep (b -0.5 / -1.7, sigma0 0.8 / 80 "
+             "MPa, m 2.65 / 5), in absolute value; psd_shift_pct: the largest difference in % "
+             "passing over the sieves. Scatter in brackets (sum of the two settings' seed "
+             "ranges). Reproduced when each step of the order exceeds the two scatters.", ""]
+    if not effects:
+        return lines + ["(no strength sweep run)", ""]
+    head = "| statistic | " + " | ".join(n for n, *_ in PAPER_RANKING) + " | order found | verdict |"
+    lines += [head, "|" + "---|" * (len(PAPER_RANKING) + 3)]
+    for stat in RANK_STATS:
+        cells = [f"{effects[n][stat][0]:.2f} ({effects[n][stat][1]:.2f})" if n in effects
+                 else "-" for n, *_ in PAPER_RANKING]
+        found, text = rank_verdict(effects, stat)
+        lines.append(f"| {stat} | " + " | ".join(cells) + f" | {found} | **{text}** |")
+    return lines + [""]
+
+
 def main():
     lines = ["# The sweeps against the paper's findings", "",
              "Written by `python results/compare.py` from the sweep tables in this folder; "
              "every number below is read from them. Cells: mean over replicate seeds "
-             "[lowest, highest]. Scatter = the larger seed range (highest - lowest) of the "
-             "two settings compared; an effect counts as reproduced when it has the paper's "
+             "[lowest, highest]. Scatter = the sum of the seed ranges (highest - lowest) of "
+             "the two settings compared; an effect counts as reproduced when it has the paper's "
              "sign and is larger than that scatter. Runs that failed (stopped with an "
              "error) are counted in 'failed' and left out of the statistics.", ""]
 
@@ -139,6 +221,7 @@ def main():
             "breakage.weibull_modulus",
             [("m barely matters: P50 from m = 2.65 to 5", "P50_mm", 2.65, 5.0, 0),
              ("m barely matters: P80 from m = 2.65 to 5", "P80_mm", 2.65, 5.0, 0)])
+    lines.extend(ranking_lines({name: load(name) for _, name, *_ in PAPER_RANKING}))
     path = os.path.join(HERE, "paper_checks.md")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")

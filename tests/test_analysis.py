@@ -1,0 +1,95 @@
+"""The analysis scripts on synthetic inputs: results/compare.py's verdicts and the
+paper's ranking; bench/mechanism.py's nip classification and compression."""
+import importlib.util
+import os
+
+import numpy as np
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def script(name, path):
+    spec = importlib.util.spec_from_file_location(name, os.path.join(ROOT, *path))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+compare = script("compare", ("results", "compare.py"))
+mechanism = script("mechanism", ("bench", "mechanism.py"))
+
+
+def effects(b, sigma0, m, scatter=0.1):
+    return {name: {"P50_mm": (size, scatter)} for name, size in
+            (("b", b), ("sigma0", sigma0), ("m", m))}
+
+
+@pytest.mark.parametrize("sizes, found, verdict", [
+    ((3.0, 2.0, 0.5), "b > sigma0 > m", "reproduced"),
+    ((2.1, 2.0, 0.5), "b > sigma0 > m", "same order, within the seed scatter"),
+    ((1.0, 2.0, 0.5), "sigma0 > b > m", "not reproduced"),
+    ((0.02, 2.66, 0.09), "sigma0 > m > b", "not reproduced"),
+])
+def test_the_ranking_needs_each_step_beyond_both_scatters(sizes, found, verdict):
+    assert compare.rank_verdict(effects(*sizes), "P50_mm") == (found, verdict)
+
+
+def test_a_missing_sweep_gives_no_ranking():
+    e = effects(3.0, 2.0, 0.5)
+    del e["m"]
+    assert compare.rank_verdict(e, "P50_mm") == ("", "no data")
+
+
+@pytest.mark.parametrize("diff, noise, sign, text", [
+    (-1.0, 0.5, -1, "reproduced"),
+    (-0.4, 0.5, -1, "same direction, within the seed scatter"),
+    (+1.0, 0.5, -1, "not reproduced"),
+    (0.2, 0.5, 0, "reproduced: no effect larger than the seed scatter"),
+    (0.8, 0.5, 0, "not reproduced: an effect larger than the seed scatter"),
+    (np.nan, np.nan, 1, "no data: every run of one of the two settings failed"),
+])
+def test_a_finding_counts_only_beyond_the_seed_scatter(diff, noise, sign, text):
+    assert compare.verdict(diff, noise, sign) == text
+
+
+def test_a_ball_gripped_at_the_closed_side_reads_as_nipped():
+    """A ball whose centre is as far from the mantle as from the concave, at the
+    closed side, with that distance as radius, touches both walls; half as large,
+    neither. Its compression to strength is strength d / (2 E)."""
+    import pandas as pd
+    from taichi_crusher import config as cfg, geometry
+
+    conf = cfg.load_run_config(os.path.join(ROOT, "configs", "paper.yaml"))
+    geo = geometry.build_geometry(conf.geometry.params())
+    model = geometry._GapModel(geo.mantle_profile, geo.gamma, geo.h, geo.pivot,
+                               geo.concave_profile)
+    z = geo.exit_z + 0.03                       # in the parallel zone
+    rho_c = float(np.interp(z, geo.concave_profile[:, 1], geo.concave_profile[:, 0]))
+
+    def imbalance(rho):                          # at azimuth pi: the closed side at phi = 0
+        x = np.array([[-rho, 0.0, z]])
+        return (float(model.distance(x, [0.0])[0, 0]) -
+                float(geometry._polyline_distance(np.array([rho]), np.array([z]),
+                                                  geo.concave_profile)[0]))
+    lo, hi = rho_c - 0.03, rho_c                 # mantle side, concave side
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if imbalance(mid) < 0 else (lo, mid)
+    rho = 0.5 * (lo + hi)
+    r = float(model.distance(np.array([[-rho, 0.0, z]]), [0.0])[0, 0])
+    assert 0.5 * conf.geometry.css_mm * 1e-3 < r < 0.5 * (conf.geometry.css_mm + 10) * 1e-3
+    ev = pd.DataFrame(dict(time_s=[1.0, 1.0], x_m=[-rho] * 2, y_m=[0.0] * 2, z_m=[z] * 2,
+                           diameter_mm=[2e3 * r, 1e3 * r], q_pa=[0.9e7, 0.9e7],
+                           strength_pa=[1e7, 1e7], generation=[0, 0]))
+    f = mechanism.event_features(ev, conf, settled_at=1.0)
+    assert list(f["where"]) == ["nip", "bed"]
+    assert np.allclose(np.abs(f["azimuth_from_closed_deg"]), 0.0, atol=1e-9)
+    assert np.allclose(f["q_over_threshold"], 1.0)
+    E = conf.material.youngs_modulus_gpa * 1e9
+    assert np.isclose(f["compression_needed_um"].iloc[0], 1e6 * 1e7 * 2 * r / (2 * E))
+    # over a gyration the mantle's surface near a fixed point X swings by at most the
+    # chord 2 sin(gamma) |X - pivot| of its tilt, and by more than half of OSS - CSS
+    chord = 2 * np.sin(geo.gamma) * np.linalg.norm(np.array([-rho, 0.0, z]) - geo.pivot)
+    assert 0.5e3 * (geo.oss_measured - geo.css_measured) < f["local_stroke_mm"].iloc[0] \
+        <= 1e3 * chord * (1 + 1e-9)

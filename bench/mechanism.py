@@ -4,8 +4,8 @@ For every breakage event of every case of the given sweep folders (their
 events.csv, summary.csv and each case's config_resolved.yaml), from the
 event's time, position, diameter, q and strength and the case's geometry:
 
-* where: radius and height of the ball's centre, its azimuth from the closed
-  side at that instant, and its distances to the mantle (posed at that time)
+* where: radius and height (above the exit plane) of the ball's centre, its
+  azimuth from the closed side at that instant, and its distances to the mantle (posed at that time)
   and to the concave. A ball is *nipped* when it touches both walls
   (each distance within NIP_TOL x its radius), *on one wall*, or *in the bed*
   (broken by other balls only);
@@ -75,7 +75,8 @@ def event_features(ev, conf, settled_at):
     need = strength * 2 * R / (2 * E)
     return pd.DataFrame(dict(
         time_s=t, settling=t < settled_at, diameter_mm=2e3 * R, generation=ev["generation"],
-        radius_mm=1e3 * rho, height_mm=1e3 * X[:, 2], azimuth_from_closed_deg=np.degrees(psi),
+        radius_mm=1e3 * rho, height_mm=1e3 * (X[:, 2] - geo.exit_z),
+        azimuth_from_closed_deg=np.degrees(psi),
         mantle_gap_mm=1e3 * (d_mantle - R), concave_gap_mm=1e3 * (d_concave - R), where=where,
         mantle_closing=closing.astype(bool),
         q_over_threshold=ev["q_pa"].to_numpy(float) / (Q_OVER_SIGMA * strength),
@@ -194,7 +195,7 @@ Made by `python bench/mechanism.py {' '.join(args.folders)} --out {args.out}`
 from the events.csv of each case. Means over the finished seeds of each setting,
 with the range (max - min) beside. Shares in % of the events after settling:
 nip (touching mantle and concave, within {NIP_TOL:g} radii), one_wall, bed (other
-balls only); closing: the mantle's distance from the ball was falling.
+balls only); height_mm: the ball's centre above the exit plane; closing: the mantle's distance from the ball was falling.
 q_over_threshold: q at breakage over the criterion's threshold {Q_OVER_SIGMA:g} x strength
 (median; % above 2).
 needed_over_stroke: the compression a ball needs to reach its strength,

@@ -28,6 +28,7 @@ import yaml
 
 from taichi_crusher import psd as stats, sweep
 from taichi_crusher.io import write_csv, write_text
+import mechanism
 from relaxation import md
 from throughput import commit as this_commit
 from throughput import machine
@@ -52,6 +53,10 @@ PRESETS = {
     "E20_dt05": {"material.youngs_modulus_gpa": 20, "numerics.dt_safety": 0.5},
 }
 STATS = ("P50_mm", "P80_mm", "passing_8mm", "passing_finest", "events")
+MECH_COLS = ["folder", "setting", "seeds", "events", "nip_pct", "one_wall_pct", "bed_pct",
+             "settling_pct", "closing_pct", "q_over_threshold_median", "q_over_threshold_gt2_pct",
+             "compression_needed_um_median", "local_stroke_mm_median",
+             "needed_over_stroke_median", "needed_over_stroke_max", "height_mm_median"]
 
 
 def run_case_set(preset, finding, seeds, out, jobs):
@@ -82,8 +87,16 @@ def cases(out, preset, finding, finest):
                          passing_8mm=float(stats.passing(d, m, [8.0])[0]) if len(d) else np.nan,
                          passing_finest=float(stats.passing(d, m, [finest])[0])
                          if len(d) else np.nan,
-                         events=r["breakage_events"], cpu_s=r["cpu_time_s"]))
+                         events=r["breakage_events"], cpu_s=r["cpu_time_s"],
+                         wall_s=r["wall_time_s"]))
     return pd.DataFrame(rows)
+
+
+def at_setting(column, value):
+    """Rows whose setting is value (numbers compared as numbers: 12 == 12.0)."""
+    if isinstance(value, str):
+        return column.astype(str) == value
+    return np.isclose(pd.to_numeric(column, errors="coerce"), float(value))
 
 
 def effects(table):
@@ -92,8 +105,8 @@ def effects(table):
     rows = []
     for (preset, finding), g in table.groupby(["preset", "finding"], sort=False):
         key, lo, hi, _ = FINDINGS[finding]
-        a = g[(g["setting"].astype(str) == str(lo)) & g["finished"]]
-        b = g[(g["setting"].astype(str) == str(hi)) & g["finished"]]
+        a = g[at_setting(g["setting"], lo) & g["finished"]]
+        b = g[at_setting(g["setting"], hi) & g["finished"]]
         row = dict(preset=preset, finding=finding, change=f"{key} {lo} -> {hi}",
                    seeds=f"{len(a)}+{len(b)}", failed=int((~g["finished"]).sum()),
                    cpu_s_per_case=g["cpu_s"].mean())
@@ -126,6 +139,31 @@ def verdicts(eff):
     return pd.DataFrame(rows)
 
 
+def levels(table):
+    """Per candidate preset, finding and setting: each statistic's mean minus the mean
+    at the paper's fidelity, and whether it lies within the two seed ranges summed
+    (the fines test of issue 14: a preset's fines within the reference's scatter)."""
+    rows = []
+    done = table[table["finished"]]
+    ref = done[done["preset"] == "paper"]
+    for (preset, finding), g in done[done["preset"] != "paper"].groupby(["preset", "finding"],
+                                                                          sort=False):
+        r = ref[ref["finding"] == finding]
+        if r.empty:
+            continue
+        for value in FINDINGS[finding][1:3]:
+            a, b = g[at_setting(g["setting"], value)], r[at_setting(r["setting"], value)]
+            if a.empty or b.empty:
+                continue
+            row = dict(preset=preset, finding=finding, setting=value)
+            for col in STATS:
+                diff = a[col].mean() - b[col].mean()
+                row[f"{col}_diff"] = diff
+                row[f"{col}_within"] = bool(abs(diff) <= np.ptp(a[col]) + np.ptp(b[col]))
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--out", required=True)
@@ -151,9 +189,23 @@ def main():
                       ignore_index=True)
     eff = effects(table)
     ver = verdicts(eff)
+    lev = levels(table)
+    mech_cases, mech_events = [], []
+    for pr, f in plan:
+        folder = os.path.join(args.out, f"{pr}_{f}")
+        if os.path.exists(os.path.join(folder, "summary.csv")):
+            rows, frames = mechanism.folder_rows(folder)
+            mech_cases += rows
+            mech_events += frames
+    mech = mechanism.by_setting(pd.DataFrame(mech_cases))
+    write_csv(pd.DataFrame(mech_cases), os.path.join(args.out, "mechanism_cases.csv"))
+    write_csv(mech, os.path.join(args.out, "mechanism.csv"))
+    write_csv(pd.concat(mech_events, ignore_index=True),
+              os.path.join(args.out, "mechanism_events.csv"))
     write_csv(table, os.path.join(args.out, "cases.csv"))
     write_csv(eff, os.path.join(args.out, "effects.csv"))
     write_csv(ver, os.path.join(args.out, "verdicts.csv"))
+    write_csv(lev, os.path.join(args.out, "levels.csv"))
     print(eff.to_string(index=False))
     cols = ["preset", "finding", "change", "seeds", "failed"]
     for c in STATS:
@@ -178,7 +230,26 @@ Same sign (or both within their scatter) and sizes within the combined scatter.
 
 {md(ver, list(ver.columns)) if len(ver) else 'no candidate run yet'}
 
-cases.csv has every case (setting, seed, finished, statistics, CPU time).
+## Each preset's statistics against the paper's fidelity, setting by setting
+
+Preset mean - paper mean at the same setting; within: inside the two seed ranges summed
+(the fines columns are the issue's test "fines within the reference range").
+
+{md(lev, list(lev.columns)) if len(lev) else 'no candidate run yet'}
+
+## Where and how the balls broke (bench/mechanism.py)
+
+Means over the finished seeds, range beside. Shares in % of the events after settling:
+nip (touching mantle and concave), one_wall, bed (other balls only); closing: the
+mantle was closing on the ball. q_over_threshold: q at breakage over 0.9 x strength
+(median; % above 2). needed_over_stroke: the compression to strength,
+strength x d / (2 E), over the local stroke of the mantle (median; largest).
+height_mm: above the exit plane.
+
+{md(mech, MECH_COLS)}
+
+cases.csv has every case (setting, seed, finished, statistics, CPU and wall time);
+mechanism_cases.csv one row per case and mechanism_events.csv one per breakage event.
 """
     write_text(text, os.path.join(args.out, "README.md"))
 

@@ -20,6 +20,7 @@ README generated from them into --out.
 """
 import argparse
 import os
+import subprocess
 import time
 
 import numpy as np
@@ -164,6 +165,17 @@ def levels(table):
     return pd.DataFrame(rows)
 
 
+def package_note(runs_commit):
+    """Where the cases ran at another commit: whether its package is this one's."""
+    if not runs_commit:
+        return ""
+    same = subprocess.run(["git", "diff", "--quiet", runs_commit, "--", "taichi_crusher"],
+                          cwd=ROOT).returncode == 0
+    return (f"The cases ran with the package at commit {runs_commit}; "
+            + ("taichi_crusher/ is the same at both commits." if same else
+               "**taichi_crusher/ differs between the two commits: rerun the cases.**"))
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--out", required=True)
@@ -176,6 +188,9 @@ def main():
                         "mass at the paper's fidelity)")
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--compare-only", action="store_true")
+    p.add_argument("--runs-commit", default=None,
+                   help="with --compare-only: the commit whose package ran the cases (the "
+                        "README checks that taichi_crusher/ is the same at this commit)")
     args = p.parse_args()
     started = time.time()
     plan = [(pr, f) for pr in args.presets for f in args.findings
@@ -215,6 +230,7 @@ def main():
 Made by `python bench/fidelity.py --out {args.out} --presets {' '.join(args.presets)}
 --findings {' '.join(args.findings)} --seeds {' '.join(map(str, args.seeds))} --jobs {args.jobs}`
 at commit {this_commit()} ({time.time() - started:.0f} s wall for this call; machine: {machine()}).
+{package_note(args.runs_commit)}
 Base: configs/paper.yaml (E = 70 GPa, dt safety 0.2, default relaxation); presets:
 {'; '.join(f"{k}: {v or 'none'}" for k, v in PRESETS.items() if k in args.presets)}.
 

@@ -11,6 +11,8 @@ compared), and whether the three strength parameters rank as the paper says
     python results/compare.py
 """
 import os
+import re
+import subprocess
 
 import numpy as np
 import pandas as pd
@@ -27,6 +29,33 @@ def load(name):
     s = pd.read_csv(os.path.join(folder, "summary.csv"))
     psd = pd.read_csv(os.path.join(folder, "psd.csv"))
     return s, psd
+
+
+def made_at(name):
+    """The commit a results folder's README names (None if it names none)."""
+    path = os.path.join(HERE, name, "README.md")
+    if not os.path.exists(path):
+        return None
+    with open(path) as fh:
+        m = re.search(r"[Cc]ommit:? `?([0-9a-f]{7,40})", fh.read())
+    return m.group(1) if m else None
+
+
+def staleness(name):
+    """A line saying the folder was made by another package than the checkout's, or ''."""
+    commit = made_at(name)
+    if commit is None:
+        return f"**Stale?** results/{name}/README.md names no commit."
+    try:
+        changed = subprocess.run(["git", "diff", "--quiet", commit, "--", "taichi_crusher"],
+                                 cwd=os.path.dirname(HERE), capture_output=True).returncode
+    except OSError:
+        return ""
+    if changed == 1:
+        return (f"**Stale:** made at commit {commit}; taichi_crusher/ has changed since "
+                f"(`git diff {commit} -- taichi_crusher`), so these numbers are not what the "
+                f"package in this checkout produces.")
+    return "" if changed == 0 else f"**Stale?** commit {commit} is not in this checkout."
 
 
 def markdown(df):
@@ -164,6 +193,58 @@ def ranking_lines(loaded):
     return lines + [""]
 
 
+#: per finding of results/fidelity (bench/fidelity.py, first setting -> second): the
+#: statistics judged and the paper's sign (0: the paper finds little or no effect)
+FIDELITY_CHECKS = {
+    "css": [("P50_mm", +1), ("P80_mm", +1), ("events", -1)],
+    "speed": [("P50_mm", -1), ("P80_mm", -1), ("events", +1)],
+    "split": [("passing_8mm", -1), ("passing_finest", -1)],
+    "sigma0": [("P50_mm", +1), ("P80_mm", +1), ("events", -1)],
+    "b": [("P50_mm", +1), ("P80_mm", +1), ("events", -1)],
+    "m": [("P50_mm", 0), ("P80_mm", 0), ("events", 0)],
+}
+
+
+def fidelity_lines():
+    """Each finding at the paper's fidelity and with each preset candidate, from
+    results/fidelity/effects.csv, and the ranking at the paper's fidelity."""
+    path = os.path.join(HERE, "fidelity", "effects.csv")
+    lines = ["## Every finding at the paper's fidelity and with each preset candidate", ""]
+    if not os.path.exists(path):
+        return lines + ["(results/fidelity not run)", ""]
+    eff = pd.read_csv(path)
+    note = staleness("fidelity")
+    lines += [note, ""] if note else []
+    lines += ["From results/fidelity/effects.csv (`bench/fidelity.py`; its README has the "
+              "command and commit): the two extreme settings of each sweep, 3 seeds, at "
+              "configs/paper.yaml (E = 70 GPa, dt safety 0.2) and with each candidate preset. "
+              "Effect = mean at the second setting - mean at the first; scatter = sum of the "
+              "two seed ranges.", "",
+              "| finding | change | preset | seeds | statistic | effect | scatter | verdict |",
+              "|---|---|---|---|---|---|---|---|"]
+    for finding, checks in FIDELITY_CHECKS.items():
+        for _, r in eff[eff["finding"] == finding].iterrows():
+            for col, sign in checks:
+                lines.append(f"| {finding} | {r['change']} | {r['preset']} | {r['seeds']} | "
+                             f"{col} | {r[col]:+.2f} | {r[col + '_scatter']:.2f} | "
+                             f"{verdict(r[col], r[col + '_scatter'], sign)} |")
+    lines.append("")
+    paper = eff[eff["preset"] == "paper"].set_index("finding")
+    if all(n in paper.index for n, *_ in PAPER_RANKING):
+        stats = ("P50_mm", "P80_mm", "events", "passing_8mm")
+        effects = {n: {c: (abs(paper.loc[n, c]), paper.loc[n, c + "_scatter"]) for c in stats}
+                   for n, *_ in PAPER_RANKING}
+        lines += ["Ranking b > sigma0 > m at the paper's fidelity (|effect| (scatter)):", "",
+                  "| statistic | b | sigma0 | m | order found | verdict |", "|---|---|---|---|---|---|"]
+        for c in stats:
+            found, text = rank_verdict(effects, c)
+            lines.append(f"| {c} | " + " | ".join(f"{effects[n][c][0]:.2f} ({effects[n][c][1]:.2f})"
+                                                   for n, *_ in PAPER_RANKING) +
+                         f" | {found} | **{text}** |")
+        lines.append("")
+    return lines
+
+
 def main():
     lines = ["# The sweeps against the paper's findings", "",
              "Written by `python results/compare.py` from the sweep tables in this folder; "
@@ -180,6 +261,9 @@ def main():
             lines.extend([f"(results/{name} not run)", ""])
             return
         s, psd = data
+        note = staleness(name)
+        if note:
+            lines.extend([note, ""])
         tab, mean, scatter = table(s, psd, axis)
         lines.extend([markdown(tab), ""])
         for text, col, a, b, sign in checks:
@@ -222,6 +306,7 @@ def main():
             [("m barely matters: P50 from m = 2.65 to 5", "P50_mm", 2.65, 5.0, 0),
              ("m barely matters: P80 from m = 2.65 to 5", "P80_mm", 2.65, 5.0, 0)])
     lines.extend(ranking_lines({name: load(name) for _, name, *_ in PAPER_RANKING}))
+    lines.extend(fidelity_lines())
     path = os.path.join(HERE, "paper_checks.md")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")

@@ -50,6 +50,7 @@ PRESETS = {
     "paper": {},
     "paper_freeze": {"breakage.relaxation": "freeze"},
     "fast": {"material.youngs_modulus_gpa": 5, "numerics.dt_safety": 0.5},
+    "E70_dt05": {"numerics.dt_safety": 0.5},
     "E10_dt05": {"material.youngs_modulus_gpa": 10, "numerics.dt_safety": 0.5},
     "E20_dt05": {"material.youngs_modulus_gpa": 20, "numerics.dt_safety": 0.5},
 }

@@ -498,9 +498,59 @@ class CrusherOutputConfig:
             raise ConfigError(f"{_join(where, 'sieves_mm')} must be a non-empty increasing list")
 
 
+#: feed modes of the crusher scene
+FEED_MODES = ("batch", "choke")
+
+
 @dataclass(frozen=True)
 class CrusherFeedConfig(BallFeedConfig):
-    n: int = spec(200, "", lo=1, hi=1_000_000, doc="number of feed balls (paper: 200)")
+    n: int = spec(200, "", lo=1, hi=1_000_000, doc="number of feed balls (paper: 200; batch "
+                                                    "mode only)")
+    mode: str = spec("batch", choices=FEED_MODES,
+                     doc="batch: feed.n balls once (paper); choke: the feed bin kept filled to "
+                         "choke_level_mm (docs/choke.md)")
+    choke_level_mm: float = spec(80.0, "mm", lo=0, lo_open=True,
+                                 doc="choke mode: feed level held in the bin, above the concave "
+                                     "top (volume of the balls there / (0.6 x bin area))")
+    top_up_every_s: float = spec(0.01, "s", lo=0, lo_open=True,
+                                 doc="choke mode: time between feed top-ups (rounded to a whole "
+                                     "fraction of a gyration)")
+    psd_sizes_mm: typing.Optional[typing.Tuple[float, ...]] = spec(
+        None, "mm", lo=0, lo_open=True,
+        doc="choke mode: sieve sizes of a feed PSD table (null: d uniform in [d_min, d_max])")
+    psd_passing_pct: typing.Optional[typing.Tuple[float, ...]] = spec(
+        None, "%", lo=0, hi=100, doc="choke mode: cumulative % passing by mass at psd_sizes_mm")
+
+    def validate(self, where):
+        super().validate(where)
+        sizes, passing = self.psd_sizes_mm, self.psd_passing_pct
+        if (sizes is None) != (passing is None):
+            raise ConfigError(f"{_join(where, 'psd_sizes_mm')} and psd_passing_pct go together: "
+                              f"give both or neither")
+        if sizes is not None:
+            if len(sizes) != len(passing) or len(sizes) < 2:
+                raise ConfigError(f"{_join(where, 'psd_passing_pct')} needs one value per size "
+                                  f"of psd_sizes_mm (at least 2), got {len(passing)} for "
+                                  f"{len(sizes)}")
+            if list(sizes) != sorted(set(sizes)) or list(passing) != sorted(passing) or \
+                    passing[-1] <= passing[0]:
+                raise ConfigError(f"{_join(where, 'psd_sizes_mm')} must increase and "
+                                  f"psd_passing_pct rise with it")
+            if self.mode != "choke":
+                raise ConfigError(f"{_join(where, 'psd_sizes_mm')}: a feed PSD table is for "
+                                  f"feed.mode = choke (batch mode draws feed.n balls uniform in "
+                                  f"[d_min_mm, d_max_mm])")
+            if sizes[0] < self.d_min_mm - 1e-9 or sizes[-1] > self.d_max_mm + 1e-9:
+                raise ConfigError(f"{_join(where, 'psd_sizes_mm')} must lie within [d_min_mm, "
+                                  f"d_max_mm] = [{self.d_min_mm}, {self.d_max_mm}] mm")
+
+
+@dataclass(frozen=True)
+class CrusherSteadyConfig:
+    """Choke mode: steady state detection and the measuring window (steady.py)."""
+    batch_gyrations: int = spec(1, "", lo=1, doc="gyrations per batch of the series")
+    min_batches: int = spec(10, "", lo=3, doc="batches the steady part must hold")
+    window_gyrations: int = spec(20, "", lo=2, doc="gyrations measured once steady")
 
 
 @dataclass(frozen=True)
@@ -565,10 +615,11 @@ class CrusherConfig:
     settle: CrusherSettleConfig = field(default_factory=CrusherSettleConfig)
     stop: CrusherStopConfig = field(default_factory=CrusherStopConfig)
     output: CrusherOutputConfig = field(default_factory=CrusherOutputConfig)
+    steady: CrusherSteadyConfig = field(default_factory=CrusherSteadyConfig)
 
     def validate(self, where):
         """f64 only; a fixed dt must be stable for the feed; the feed must enter the feed
-        opening and fit in the geometry's feed bin."""
+        opening and (batch mode) fit in the geometry's feed bin."""
         from . import feed
         if self.numerics.precision == "f32":
             raise ConfigError(f"{_join(where, 'numerics.precision')} = f32 is refused for the "
@@ -588,6 +639,8 @@ class CrusherConfig:
                 f"balls no larger than the feed opening (geometry.feed_opening_mm = "
                 f"{self.geometry.feed_opening_mm} mm) and the feed bin (radius "
                 f"{geo.bin_radius * 1e3:.1f} mm, height {geo.bin_height * 1e3:.0f} mm, {BIN_KEYS})")
+        if f.mode == "choke":
+            return      # the bin is sized from the choke level (choke.py); feed.n is not used
         # random placement stalls long before a third of the bin is solid
         dmin, dmax = f.d_min_mm * 1e-3, f.d_max_mm * 1e-3
         room = math.pi * geo.bin_radius ** 2 * (geo.bin_height - 0.002)

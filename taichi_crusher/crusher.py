@@ -46,33 +46,41 @@ EVENT_COLUMNS = ["time_s", "parent_id", "diameter_mm", "q_pa", "strength_pa", "x
                  "freeze_energy_start_j", "freeze_energy_end_j", "freeze_wall_s"]
 
 
-def build(conf: cfg.CrusherConfig):
-    """(Simulation, CrusherGeometry, feed diameters, Breaker or None) for a config; nothing runs."""
+def build(conf: cfg.CrusherConfig, bin_height=None, place_feed=True):
+    """(Simulation, CrusherGeometry, feed diameters, Breaker or None) for a config; nothing
+    runs. bin_height: the feed bin's (m; None: sized for the paper's batch); place_feed:
+    place the feed.n balls of batch mode in the bin (else the scene starts empty)."""
     n = conf.numerics
     runtime.init(n.arch, n.precision, n.threads)
     params = conf.geometry.params()
-    geo = geometry.build_geometry(params)
+    geo = geometry.build_geometry(params, bin_height=bin_height)
     w_ecc = conf.motion.speed_rpm * RPM
     w_spin = geometry.spin_rate(conf.motion.spin, params, w_ecc, conf.motion.spin_rpm * RPM)
     motion = geo.mantle_motion(w_ecc, w_spin)
     c = conf.contact
     bc = conf.breakage
-    d, x = feed.crusher_feed(conf.feed.n, conf.feed.d_min_mm * 1e-3, conf.feed.d_max_mm * 1e-3,
-                             conf.feed.seed, geo)
-    lo, hi, exit_radius = machine.domain(geo, d.max())
+    d_max = conf.feed.d_max_mm * 1e-3
+    if place_feed:
+        d, x = feed.crusher_feed(conf.feed.n, conf.feed.d_min_mm * 1e-3, d_max, conf.feed.seed,
+                                 geo)
+        d_max = d.max()
+    else:
+        d, x = np.zeros(0), np.zeros((0, 3))
+    lo, hi, exit_radius = machine.domain(geo, d_max)
     wall_list = machine.machine_walls(geo, motion, w_ecc, w_spin, c,
                                       conf.feed.d_max_mm * 1e-3, bottom=lo[2])
     sim = Simulation(
-        domain=(lo, hi), walls=wall_list, max_radius=d.max() / 2,
+        domain=(lo, hi), walls=wall_list, max_radius=d_max / 2,
         material=conf.material.model(), contact=c.model(), dt=n.dt, dt_safety=n.dt_safety,
         skin_ratio=n.skin_ratio, kernel_mode=n.kernel_mode,
         # fragments multiply the ball count; growing past the capacity recompiles the
         # kernels (seconds), so start with room for a few generations
-        capacity=max(8 * conf.feed.n, 4096) if bc.enabled else conf.feed.n,
+        capacity=max(8 * conf.feed.n, 4096) if bc.enabled or not place_feed else conf.feed.n,
         **bc.engine_switches())
     breaker = bc.breaker()
-    strength = breaker.strengths(d) if breaker else None
-    sim.add_balls(x, d / 2, strength=strength)
+    if place_feed:
+        strength = breaker.strengths(d) if breaker else None
+        sim.add_balls(x, d / 2, strength=strength)
     sim.set_exit(geo.exit_z, exit_radius)
     sim.set_speed_bound(n.max_speed_m_s)
     return sim, geo, d, breaker
@@ -84,6 +92,9 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
     progress: called with a line per output interval; bar: show one progress bar over
     simulated time (progress.RunBar). ``output.snapshot_every_s`` writes ParaView
     snapshots (snapshot.Snapshots)."""
+    if conf.feed.mode == "choke":
+        from . import choke
+        return choke.run(conf, out_dir, progress=progress, bar=bar)
     started = wallclock.time()
     cpu_started = wallclock.process_time()
     sim, geo, d, breaker = build(conf)

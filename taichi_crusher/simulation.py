@@ -201,6 +201,22 @@ class Simulation:
         self.engine.permute(order)
         return order
 
+    def compact(self):
+        """Drop the slots of balls that left the scene (exited or replaced): the active
+        balls are renumbered in grid-cell order (sort_balls) and the inactive slots
+        freed, with their wall contact history cleared. Slot numbers held before change
+        (idents do not). Returns the number of slots freed."""
+        self.sort_balls()
+        n = self.n
+        keep = int(np.sum(self.engine.p.active.to_numpy()[:n] == 1))
+        if keep < n:
+            wfs = self.engine.wall_fs.to_numpy()
+            wfs[keep:n] = 0.0
+            self.engine.wall_fs.from_numpy(wfs)
+            self.engine.n_alloc[None] = keep
+            self._primed = False
+        return n - keep
+
     def balls(self):
         """Active balls as a dict of numpy arrays."""
         data = self.engine.p.to_numpy(self.n)

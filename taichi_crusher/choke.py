@@ -1,0 +1,295 @@
+"""The choke-fed crusher: the chamber kept full from a feed bin held at a level.
+
+Procedure (``feed.mode: choke``; docs/choke.md):
+
+1. The feed bin is sized for the choke level: ``feed.choke_level_mm`` above the
+   concave top plus ``TOP_UP_SLAB_BALLS`` largest balls of room to drop new
+   feed in and one more below the lid. Wall 2 is removed and the mantle gyrates
+   from t = 0; the scene starts empty.
+2. Every ``feed.top_up_every_s`` (rounded to a whole fraction of a gyration) the
+   feed level is measured, the volume of the balls above the concave top inside
+   the bin radius over ``LEVEL_PACKING`` x the bin's area, and when it is below
+   the choke level new balls are drawn (uniform in [d_min, d_max], or from the
+   feed PSD table; seeded) to make up the difference and placed at random,
+   clear of every ball, in the slab from the level (or 1 mm above the
+   mantle's cap, where that rises above the concave top) to the slab's top.
+   Those without room wait for the next top-up. Fed mass and count are tracked.
+3. Balls below the exit plane are product (as in batch mode). Every gyration
+   ends a batch; once the exit mass flow and the hold-up (mass in the chamber,
+   between the exit plane and the concave top) are steady (steady.detect), the
+   run measures over ``steady.window_gyrations`` whole gyrations and stops:
+   capacity with its confidence interval, mean mantle power, specific energy,
+   hold-up, the PSD of what exited in the window and the breakage there.
+4. A run that is not steady by ``stop.time_s``, or that stops exiting for
+   ``stop.stall_s``, says so in its stop reason.
+
+Mass balance: fed = product + in the machine (chamber, bin, discharge), to
+round-off (every split conserves mass).
+"""
+import math
+import time as wallclock
+
+import numpy as np
+import pandas as pd
+
+from . import config as cfg
+from . import crusher, feed, io, psd as stats, steady
+from .simulation import SimulationError
+
+#: the random close packing of the level measurement (polydisperse spheres settle near it)
+LEVEL_PACKING = 0.6
+#: room above the choke level where new feed is dropped, in largest feed diameters
+TOP_UP_SLAB_BALLS = 2.0
+#: room between the slab and the bin's lid, in largest feed diameters
+LID_CLEARANCE_BALLS = 1.0
+#: exited slots are compacted away once they outnumber the active balls and this many
+COMPACT_AFTER = 2000
+
+
+def bin_height(conf):
+    """The feed bin's height (m) for the choke level: level + slab + lid clearance."""
+    d_max = conf.feed.d_max_mm * 1e-3
+    return conf.feed.choke_level_mm * 1e-3 + (TOP_UP_SLAB_BALLS + LID_CLEARANCE_BALLS) * d_max
+
+
+class Feeder:
+    """Keeps the bin filled to the choke level (step 2 of the procedure)."""
+
+    def __init__(self, conf, geo, breaker):
+        f = conf.feed
+        self.conf, self.geo, self.breaker = conf, geo, breaker
+        self.rng = np.random.default_rng(f.seed)
+        self.area = math.pi * geo.bin_radius ** 2
+        self.level_set = f.choke_level_mm * 1e-3
+        self.slab_top = self.level_set + TOP_UP_SLAB_BALLS * f.d_max_mm * 1e-3
+        self.fed_mass = 0.0
+        self.fed_balls = 0
+        self.fed_d, self.fed_m = [], []             # mm, kg of every ball fed
+        d = self.draw(4000)
+        self.mean_volume = float(np.mean(math.pi / 6 * d ** 3))
+        # the mantle's cap may rise above the concave top: new feed starts above it
+        mp = np.asarray(geo.mantle_profile, float)
+        body = np.column_stack([mp[:, 0], np.zeros(len(mp)), mp[:, 1]])
+        w = conf.motion.speed_rpm * crusher.RPM
+        self.floor = max(geo.z_top, max(float(geo.mantle_material_point(body, t, w, 0.0)[:, 2]
+                                              .max()) for t in np.linspace(0, 2 * math.pi / w, 9)))
+        self.floor += 0.001
+
+    def draw(self, n):
+        f = self.conf.feed
+        if f.psd_sizes_mm is not None:
+            return feed.psd_diameters(n, f.psd_sizes_mm, f.psd_passing_pct, self.rng)
+        return feed.uniform_diameters(n, f.d_min_mm * 1e-3, f.d_max_mm * 1e-3, self.rng)
+
+    def level(self, b):
+        """Feed level (m above the concave top) of the active balls b."""
+        rho = np.hypot(b["x"][:, 0], b["x"][:, 1])
+        inside = (b["x"][:, 2] > self.geo.z_top) & (rho < self.geo.bin_radius)
+        volume = float(np.sum(4.0 / 3.0 * math.pi * b["radius"][inside] ** 3))
+        return volume / (LEVEL_PACKING * self.area)
+
+    def top_up(self, sim):
+        """Add balls when the level is below the set level; returns (level before, added)."""
+        b = sim.balls()
+        level = self.level(b)
+        if level >= self.level_set:
+            return level, 0
+        deficit = (self.level_set - level) * LEVEL_PACKING * self.area
+        n = int(math.ceil(deficit / self.mean_volume))
+        d = self.draw(n)
+        z0 = max(self.geo.z_top + level, self.floor)
+        z1 = self.geo.z_top + self.slab_top
+        near = b["x"][:, 2] + b["radius"] > z0
+        x, placed = feed.top_up(d, (0.0, 0.0), self.geo.bin_radius, z0, z1,
+                                (b["x"][near], b["radius"][near]), self.rng,
+                                gap=0.05 * self.conf.feed.d_min_mm * 1e-3)
+        d, x = d[placed], x[placed]
+        if len(d):
+            strength = self.breaker.strengths(d) if self.breaker else None
+            slots = sim.add_balls(x, d / 2, strength=strength)
+            mass = sim.all_balls()["mass"][slots]
+            self.fed_mass += float(np.sum(mass))
+            self.fed_balls += len(d)
+            self.fed_d.extend(1e3 * d)
+            self.fed_m.extend(mass)
+        return level, len(d)
+
+
+def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
+    """Run the choke-fed procedure above; writes the output files (as batch mode, plus
+    batches.csv and window_product.csv) and returns the summary row."""
+    started = wallclock.time()
+    cpu_started = wallclock.process_time()
+    sim, geo, _, breaker = crusher.build(conf, bin_height=bin_height(conf), place_feed=False)
+    feeder = Feeder(conf, geo, breaker)
+    w_ecc = conf.motion.speed_rpm * crusher.RPM
+    period = 2.0 * math.pi / w_ecc
+    per_gyration = max(1, int(round(period / conf.feed.top_up_every_s)))
+    interval = period / per_gyration
+    batch_len = conf.steady.batch_gyrations * per_gyration      # intervals per batch
+    window_len = conf.steady.window_gyrations * per_gyration
+    meter = None
+    if bar:
+        from .progress import RunBar
+        meter = RunBar(conf.stop.time_s)
+
+    product, recorded, rows = [], set(), []
+    last_exit, exited = 0.0, 0.0
+    stop, failure, state = "time limit", None, None
+    window = None                                # (first row, last row) of the window
+
+    def collect():
+        nonlocal last_exit, exited
+        b = sim.all_balls()
+        for i in np.flatnonzero((b["active"] == 0) & (b["exit_time"] > 0)):
+            if b["ident"][i] not in recorded:
+                recorded.add(b["ident"][i])
+                product.append(dict(id=int(b["ident"][i]), exit_time_s=float(b["exit_time"][i]),
+                                    diameter_mm=2e3 * float(b["radius"][i]),
+                                    mass_kg=float(b["mass"][i]),
+                                    generation=int(b["generation"][i])))
+                last_exit = max(last_exit, float(b["exit_time"][i]))
+                exited += float(b["mass"][i])
+
+    def record(level, added):
+        collect()
+        b = sim.balls()
+        z = b["x"][:, 2]
+        in_chamber = (z > geo.exit_z) & (z <= geo.z_top)
+        work, _ = sim.wall_work("mantle")
+        rows.append(dict(time_s=sim.time, steps=sim.steps, fed_mass_kg=feeder.fed_mass,
+                         fed_balls=feeder.fed_balls, balls_added=added,
+                         mass_exited_kg=exited,
+                         balls_exited=len(product), holdup_kg=float(np.sum(b["mass"][in_chamber])),
+                         machine_kg=float(np.sum(b["mass"])), balls_in_machine=len(z),
+                         feed_level_mm=1e3 * level, mantle_work_j=work,
+                         events=len(breaker.events) if breaker else 0))
+
+    try:
+        sim.delete_wall("wall2")
+        sim.start_gyration("mantle", t_start=0.0)
+        level, added = feeder.top_up(sim)
+        record(level, added)
+        while True:
+            sim.run(duration=interval, on_breakage=breaker)
+            level, added = feeder.top_up(sim)
+            record(level, added)
+            active = rows[-1]["balls_in_machine"]
+            if sim.n - active > max(COMPACT_AFTER, active):
+                sim.compact()                    # record() has collected the exited balls
+            k = len(rows) - 1                        # intervals done
+            if meter:
+                meter.update(sim.time, f"choke fed, {rows[-1]['balls_in_machine']} balls, "
+                                       f"{rows[-1]['events']} events")
+            if window is None and k % batch_len == 0:
+                flow, hold = batches(rows, batch_len)
+                state = steady.detect(flow, hold, conf.steady.min_batches)
+                if state.steady:
+                    window = (k, k + window_len)
+                    progress(f"t = {sim.time:.3f} s: {state.reason}; measuring "
+                             f"{conf.steady.window_gyrations} gyrations")
+            if window is not None and k >= window[1]:
+                stop = "steady state measured"
+                break
+            if sim.time - last_exit >= conf.stop.stall_s and feeder.fed_balls:
+                stop = "choked chamber"
+                break
+            if sim.time >= conf.stop.time_s - 1e-12:
+                stop = "time limit: " + (state.reason if state else "no batch yet")
+                if window is not None:
+                    stop = "time limit inside the measuring window"
+                break
+    except (SimulationError, ValueError) as exc:
+        failure = exc
+        stop = f"error: {exc}"
+        collect()
+        if not rows:
+            record(0.0, 0)
+    if meter:
+        meter.close(stop)
+    return write(conf, out_dir, sim, geo, breaker, feeder, rows, product, window, period,
+                 batch_len, state, stop, failure, started, cpu_started)
+
+
+def batches(rows, batch_len):
+    """Exit mass flow (kg/s) and mean hold-up (kg) per batch of whole gyrations."""
+    ts = pd.DataFrame(rows)
+    t = ts["time_s"].to_numpy()
+    edges = t[::batch_len]
+    if len(edges) < 2:
+        return np.zeros(0), np.zeros(0)
+    return (steady.batch_rates(t, ts["mass_exited_kg"].to_numpy(), edges),
+            steady.batch_averages(t, ts["holdup_kg"].to_numpy(), edges))
+
+
+def write(conf, out_dir, sim, geo, breaker, feeder, rows, product, window, period, batch_len,
+          state, stop, failure, started, cpu_started):
+    ts = pd.DataFrame(rows)
+    prod = pd.DataFrame(product, columns=["id", "exit_time_s", "diameter_mm", "mass_kg",
+                                          "generation"]).sort_values(["exit_time_s", "id"])
+    b = sim.balls()
+    retained = pd.DataFrame(dict(id=b["ident"], diameter_mm=2e3 * b["radius"], mass_kg=b["mass"],
+                                 generation=b["generation"], x_m=b["x"][:, 0], y_m=b["x"][:, 1],
+                                 z_m=b["x"][:, 2]))
+    flow, hold = batches(rows, batch_len)
+    t = ts["time_s"].to_numpy()
+    edges = t[::batch_len]
+    steady_from = state.start if state is not None and state.steady else len(flow)
+    bt = pd.DataFrame(dict(start_s=edges[:-1], end_s=edges[1:], exit_flow_kg_s=flow,
+                           holdup_kg=hold, steady=np.arange(len(flow)) >= steady_from))
+    fed, out_mass = feeder.fed_mass, float(prod["mass_kg"].sum())
+    inside = float(retained["mass_kg"].sum())
+    summary = dict(stop_reason=stop, feed_mode="choke", fed_mass_kg=fed,
+                   fed_balls=feeder.fed_balls, product_mass_kg=out_mass,
+                   retained_mass_kg=inside,
+                   mass_balance_error=(fed - out_mass - inside) / fed if fed > 0 else 0.0,
+                   steady_from_s=float(edges[steady_from]) if steady_from < len(edges) - 1
+                   else np.nan)
+    win = pd.DataFrame(columns=prod.columns)
+    if window is not None and window[1] < len(ts):
+        a, z = ts.iloc[window[0]], ts.iloc[window[1]]
+        span = z["time_s"] - a["time_s"]
+        win = prod[(prod["exit_time_s"] > a["time_s"]) & (prod["exit_time_s"] <= z["time_s"])]
+        w_edges = t[window[0]:window[1] + 1:batch_len]
+        cap = steady.mean_ci(steady.batch_rates(t, ts["mass_exited_kg"].to_numpy(), w_edges))
+        hci = steady.mean_ci(steady.batch_averages(t, ts["holdup_kg"].to_numpy(), w_edges))
+        work = float(z["mantle_work_j"] - a["mantle_work_j"])
+        mass = float(win["mass_kg"].sum())
+        events = int(z["events"] - a["events"])
+        _, sizes = stats.product_statistics(win["diameter_mm"].to_numpy(),
+                                            win["mass_kg"].to_numpy(), feeder.fed_d,
+                                            feeder.fed_m, conf.output.sieves_mm)
+        summary.update(
+            window_start_s=float(a["time_s"]), window_end_s=float(z["time_s"]),
+            capacity_t_h=3.6 * cap.mean, capacity_ci_t_h=3.6 * cap.half_width,
+            capacity_batches=cap.batches, window_product_kg=mass,
+            window_capacity_t_h=3.6 * mass / span,
+            mantle_power_kw=work / span / 1e3,
+            specific_energy_kwh_t=work / mass / 3600.0 if mass > 0 else np.nan,
+            holdup_kg=hci.mean, holdup_ci_kg=hci.half_width,
+            window_events=events, events_per_t=events / (mass / 1e3) if mass > 0 else np.nan,
+            **sizes)
+    summary.update(simulated_time_s=sim.time, breakage_events=len(breaker.events) if breaker
+                   else 0, final_balls=len(retained), steps=sim.steps, dt_s=sim.dt,
+                   wall_time_s=wallclock.time() - started,
+                   cpu_time_s=wallclock.process_time() - cpu_started,
+                   particle_steps_per_s=float(np.sum(np.diff(ts["steps"]) *
+                                                     ts["balls_in_machine"].to_numpy()[1:]))
+                   / max(wallclock.time() - started, 1e-300),
+                   css_measured_mm=geo.css_measured * 1e3, oss_measured_mm=geo.oss_measured * 1e3)
+    psd, _ = stats.product_statistics(win["diameter_mm"].to_numpy(), win["mass_kg"].to_numpy(),
+                                      feeder.fed_d, feeder.fed_m, conf.output.sieves_mm)
+    io.write_csv(prod, f"{out_dir}/product.csv")
+    io.write_csv(win, f"{out_dir}/window_product.csv")
+    io.write_csv(psd, f"{out_dir}/psd.csv")
+    io.write_csv(ts, f"{out_dir}/timeseries.csv")
+    io.write_csv(bt, f"{out_dir}/batches.csv")
+    io.write_csv(retained, f"{out_dir}/retained.csv")
+    io.write_csv(pd.DataFrame([summary]), f"{out_dir}/summary.csv")
+    io.write_csv(pd.DataFrame(breaker.events if breaker else [], columns=crusher.EVENT_COLUMNS),
+                 f"{out_dir}/events.csv")
+    io.write_yaml(cfg.to_dict(conf), f"{out_dir}/config_resolved.yaml",
+                  header="resolved configuration of this run (rerun with taichi-crusher run)")
+    if failure is not None:
+        raise failure
+    return summary

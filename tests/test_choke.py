@@ -1,0 +1,88 @@
+"""The choke-fed crusher (docs/choke.md): feed drawing and top-up, compaction of
+exited slots, and a short choke-fed run's mass balance and feed level."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from taichi_crusher import choke, config as cfg, crusher, feed, psd as stats
+from taichi_crusher.simulation import Material, Simulation
+
+
+def test_a_feed_psd_table_is_drawn_by_mass():
+    sizes, passing = [14.0, 18.0, 22.0, 28.0], [0.0, 20.0, 50.0, 100.0]
+    d = feed.psd_diameters(40000, sizes, passing, np.random.default_rng(2))
+    assert d.min() >= 14e-3 and d.max() <= 28e-3
+    got = stats.passing(1e3 * d, d ** 3, sizes)
+    assert np.allclose(got, passing, atol=1.0)
+
+
+def test_top_up_places_clear_of_the_balls_already_there():
+    rng = np.random.default_rng(5)
+    others = (rng.uniform([-0.05, -0.05, 0.0], [0.05, 0.05, 0.05], (30, 3)), np.full(30, 0.01))
+    d = np.full(60, 0.02)
+    x, placed = feed.top_up(d, (0, 0), 0.07, 0.0, 0.08, others, rng, gap=0.0)
+    assert 0 < placed.sum() < 60                 # some found room, the rest wait
+    x = x[placed]
+    gaps = np.linalg.norm(x[:, None] - others[0][None], axis=-1) - 0.01 - 0.01
+    assert gaps.min() >= 0
+    own = np.linalg.norm(x[:, None] - x[None], axis=-1) + 0.04 * np.eye(len(x)) - 0.02
+    assert own.min() >= 0
+    assert np.all(np.hypot(x[:, 0], x[:, 1]) <= 0.07 - 0.01 + 1e-12)
+
+
+def test_compact_frees_the_slots_of_exited_balls_and_keeps_the_rest():
+    sim = Simulation(domain=([-0.1] * 3, [0.1] * 3), max_radius=0.005,
+                     material=Material(youngs_modulus=1e8), kernel_mode="serial")
+    x = np.column_stack([np.linspace(-0.08, 0.08, 9), np.zeros(9), np.linspace(-0.06, 0.06, 9)])
+    sim.add_balls(x, 0.004)
+    sim.set_exit(-0.03, 1.0)
+    sim.run(duration=0.05)
+    before = sim.balls()
+    assert 0 < len(before["x"]) < 9
+    assert sim.compact() == 9 - len(before["x"]) and sim.n == len(before["x"])
+    after = sim.balls()
+    order = np.argsort(after["ident"])
+    ref = np.argsort(before["ident"])
+    assert np.array_equal(after["ident"][order], before["ident"][ref])
+    assert np.array_equal(after["x"][order], before["x"][ref])
+    sim.add_balls([[0.0, 0.05, 0.05]], 0.004)           # new balls take the freed slots
+    sim.run(duration=0.01)
+    assert sim.n == len(before["x"]) + 1
+
+
+def small_choke(tmp_path, **extra):
+    data = {"scene": "crusher", "geometry": {"css_mm": 30}, "motion": {"speed_rpm": 600},
+            "feed": {"mode": "choke", "choke_level_mm": 30, "d_min_mm": 20, "d_max_mm": 28},
+            "material": {"youngs_modulus_gpa": 1.0}, "breakage": {"enabled": False},
+            "numerics": {"dt_safety": 0.5, "kernel_mode": "serial"},
+            "stop": {"time_s": 1.2, "stall_s": 1.0},
+            "steady": {"min_batches": 3, "window_gyrations": 3}}
+    for key, value in extra.items():
+        data[key] = {**data.get(key, {}), **value}
+    conf = cfg.build(cfg.CrusherConfig, data)
+    return conf, crusher.run(conf, str(tmp_path), progress=lambda msg: None)
+
+
+def test_a_choke_fed_run_balances_its_mass_and_holds_its_level(tmp_path):
+    """fed = product + in the machine to round-off; after the first gyration the feed
+    level stays within choke_level +- d_max / 2 (docs/choke.md); every exited ball is
+    counted once."""
+    conf, s = small_choke(tmp_path)
+    assert abs(s["mass_balance_error"]) < 1e-12
+    assert s["fed_mass_kg"] == pytest.approx(s["product_mass_kg"] + s["retained_mass_kg"],
+                                             rel=1e-12)
+    ts = pd.read_csv(tmp_path / "timeseries.csv")
+    period = 60.0 / conf.motion.speed_rpm
+    level = ts.loc[ts["time_s"] > period, "feed_level_mm"]
+    half = conf.feed.d_max_mm / 2
+    assert level.between(conf.feed.choke_level_mm - half, conf.feed.choke_level_mm + half).all()
+    prod = pd.read_csv(tmp_path / "product.csv")
+    assert prod["id"].is_unique and len(prod) > 100
+    assert prod["mass_kg"].sum() == pytest.approx(s["product_mass_kg"], rel=1e-12)
+    assert np.all(np.diff(ts["fed_mass_kg"]) >= 0)
+    bt = pd.read_csv(tmp_path / "batches.csv")
+    assert len(bt) == int(round(s["simulated_time_s"] / period))
+    assert s["stop_reason"] == "steady state measured" or \
+        s["stop_reason"].startswith("time limit")

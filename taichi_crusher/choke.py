@@ -3,7 +3,7 @@
 Procedure (``feed.mode: choke``; docs/choke.md):
 
 1. The feed bin is sized for the choke level: ``feed.choke_level_mm`` above the
-   concave top plus ``TOP_UP_SLAB_BALLS`` largest balls of room to drop new
+   concave top plus ``feed.TOP_UP_SLAB_BALLS`` largest balls of room to drop new
    feed in and one more below the lid. Wall 2 is removed and the mantle gyrates
    from t = 0; the scene starts empty.
 2. Every ``feed.top_up_every_s`` (rounded to a whole fraction of a gyration) the
@@ -38,18 +38,8 @@ from .simulation import SimulationError
 
 #: the random close packing of the level measurement (polydisperse spheres settle near it)
 LEVEL_PACKING = 0.6
-#: room above the choke level where new feed is dropped, in largest feed diameters
-TOP_UP_SLAB_BALLS = 2.0
-#: room between the slab and the bin's lid, in largest feed diameters
-LID_CLEARANCE_BALLS = 1.0
 #: exited slots are compacted away once they outnumber the active balls and this many
 COMPACT_AFTER = 2000
-
-
-def bin_height(conf):
-    """The feed bin's height (m) for the choke level: level + slab + lid clearance."""
-    d_max = conf.feed.d_max_mm * 1e-3
-    return conf.feed.choke_level_mm * 1e-3 + (TOP_UP_SLAB_BALLS + LID_CLEARANCE_BALLS) * d_max
 
 
 class Feeder:
@@ -61,7 +51,7 @@ class Feeder:
         self.rng = np.random.default_rng(f.seed)
         self.area = math.pi * geo.bin_radius ** 2
         self.level_set = f.choke_level_mm * 1e-3
-        self.slab_top = self.level_set + TOP_UP_SLAB_BALLS * f.d_max_mm * 1e-3
+        self.slab_top = self.level_set + feed.TOP_UP_SLAB_BALLS * f.d_max_mm * 1e-3
         self.fed_mass = 0.0
         self.fed_balls = 0
         self.fed_d, self.fed_m = [], []             # mm, kg of every ball fed
@@ -120,7 +110,7 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
     batches.csv and window_product.csv) and returns the summary row."""
     started = wallclock.time()
     cpu_started = wallclock.process_time()
-    sim, geo, _, breaker = crusher.build(conf, bin_height=bin_height(conf), place_feed=False)
+    sim, geo, _, breaker = crusher.build(conf)
     feeder = Feeder(conf, geo, breaker)
     w_ecc = conf.motion.speed_rpm * crusher.RPM
     period = 2.0 * math.pi / w_ecc

@@ -440,10 +440,24 @@ class GeometryConfig:
 
 
 @functools.lru_cache(maxsize=64)
-def _built_geometry(params):
-    """geometry.build_geometry, once per parameter set in a process (about 0.3 s each)."""
+def _built_geometry(params, bin_feed=None, bin_height=None):
+    """geometry.build_geometry, once per parameter set and bin in a process (about 0.3 s
+    each; the config's checks and the scene share it)."""
     from . import geometry
-    return geometry.build_geometry(params)
+    return geometry.build_geometry(params, bin_feed=bin_feed, bin_height=bin_height)
+
+
+def crusher_geometry(conf):
+    """The crusher's geometry for a config: its feed bin sized for the batch feed
+    (feed.n balls of d_min_mm - d_max_mm at a loose packing, geometry.feed_bin_height)
+    or, in choke mode, for the choke level (feed.choke_bin_height)."""
+    from . import feed
+    f = conf.feed
+    if f.mode == "choke":
+        return _built_geometry(conf.geometry.params(), bin_height=feed.choke_bin_height(
+            f.choke_level_mm * 1e-3, f.d_max_mm * 1e-3))
+    return _built_geometry(conf.geometry.params(), bin_feed=(f.n, f.d_min_mm * 1e-3,
+                                                             f.d_max_mm * 1e-3))
 
 
 @dataclass(frozen=True)
@@ -629,7 +643,7 @@ class CrusherConfig:
                               "would not move; use f64")
         _check_dt(self, where)
         f = self.feed
-        geo = _built_geometry(self.geometry.params())
+        geo = crusher_geometry(self)
         key = lambda name: _join(where, f"feed.{name}")
         opening = geo.feed_gap_measured * 1e3
         fit = min(opening, 2e3 * geo.bin_radius, 1e3 * geo.bin_height - 2.0)
@@ -639,6 +653,13 @@ class CrusherConfig:
                 f"balls no larger than the feed opening (geometry.feed_opening_mm = "
                 f"{self.geometry.feed_opening_mm} mm) and the feed bin (radius "
                 f"{geo.bin_radius * 1e3:.1f} mm, height {geo.bin_height * 1e3:.0f} mm, {BIN_KEYS})")
+        if geo.bin_height > MAX_BIN_HEIGHT_M:
+            what = (f"{key('choke_level_mm')} = {f.choke_level_mm} mm" if f.mode == "choke" else
+                    f"{key('n')} = {f.n} balls of {f.d_min_mm} - {f.d_max_mm} mm")
+            raise ConfigError(f"{what} need a feed bin {geo.bin_height:.2f} m tall, above the "
+                              f"{MAX_BIN_HEIGHT_M} m the scene's dense grid is sized for"
+                              + ("" if f.mode == "choke" else
+                                 "; for a continuous feed use feed.mode: choke"))
         if f.mode == "choke":
             return      # the bin is sized from the choke level (choke.py); feed.n is not used
         # random placement stalls long before a third of the bin is solid
@@ -653,7 +674,7 @@ class CrusherConfig:
         if f.n > most:
             raise refuse
         try:
-            _placed_feed(f.n, dmin, dmax, f.seed, self.geometry.params())
+            _placed_feed(f.n, dmin, dmax, f.seed, self)
         except feed.PlacementError:
             raise refuse from None
 
@@ -661,14 +682,16 @@ class CrusherConfig:
 #: what sets the feed bin: its radius is the concave top's (R_top_c)
 BIN_KEYS = ("set by geometry.feed_opening_mm, css_mm, throw_mm, bite_angle_deg, cone_angle_deg, "
             "eccentric_angle_deg, parallel_length_mm, mantle_bottom_diameter_mm")
+#: tallest feed bin (m): the domain, and so the dense grid, reaches above it
+MAX_BIN_HEIGHT_M = 1.0
 #: solid fraction of the feed bin beyond which random placement is refused outright
 FEED_FILL_LIMIT = 0.35
 
 
 @functools.lru_cache(maxsize=64)
-def _placed_feed(n, d_min, d_max, seed, params):
+def _placed_feed(n, d_min, d_max, seed, conf):
     from . import feed
-    return feed.crusher_feed(n, d_min, d_max, seed, _built_geometry(params))
+    return feed.crusher_feed(n, d_min, d_max, seed, crusher_geometry(conf))
 
 
 SCENES = {"settle": SettleConfig, "crusher": CrusherConfig}

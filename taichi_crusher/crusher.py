@@ -46,14 +46,15 @@ EVENT_COLUMNS = ["time_s", "parent_id", "diameter_mm", "q_pa", "strength_pa", "x
                  "freeze_energy_start_j", "freeze_energy_end_j", "freeze_wall_s"]
 
 
-def build(conf: cfg.CrusherConfig, bin_height=None, place_feed=True):
+def build(conf: cfg.CrusherConfig):
     """(Simulation, CrusherGeometry, feed diameters, Breaker or None) for a config; nothing
-    runs. bin_height: the feed bin's (m; None: sized for the paper's batch); place_feed:
-    place the feed.n balls of batch mode in the bin (else the scene starts empty)."""
+    runs. Batch mode places the feed.n balls in the bin; choke mode starts empty. The
+    bin is sized from the feed (config.crusher_geometry)."""
     n = conf.numerics
     runtime.init(n.arch, n.precision, n.threads)
     params = conf.geometry.params()
-    geo = geometry.build_geometry(params, bin_height=bin_height)
+    geo = cfg.crusher_geometry(conf)
+    place_feed = conf.feed.mode == "batch"
     w_ecc = conf.motion.speed_rpm * RPM
     w_spin = geometry.spin_rate(conf.motion.spin, params, w_ecc, conf.motion.spin_rpm * RPM)
     motion = geo.mantle_motion(w_ecc, w_spin)

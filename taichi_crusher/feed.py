@@ -12,6 +12,18 @@ class PlacementError(RuntimeError):
     pass
 
 
+#: choke mode: room above the choke level where new feed is dropped, and between that
+#: slab and the bin's lid, in largest feed diameters
+TOP_UP_SLAB_BALLS = 2.0
+LID_CLEARANCE_BALLS = 1.0
+
+
+def choke_bin_height(level, d_max):
+    """Height (m) of a choke-fed bin: the choke level (m above the concave top), the
+    top-up slab and the lid clearance."""
+    return level + (TOP_UP_SLAB_BALLS + LID_CLEARANCE_BALLS) * d_max
+
+
 def uniform_diameters(n, d_min, d_max, rng):
     """n diameters uniform in [d_min, d_max] (m)."""
     return rng.uniform(d_min, d_max, size=n)

@@ -670,14 +670,16 @@ def _closed_side_concave(p, delta):
     return np.array([B, M, T])
 
 
-def build_geometry(params, *, cap_angle=None, close_bottom=True, bin_height=None,
+def build_geometry(params, *, cap_angle=None, close_bottom=True, bin_height=None, bin_feed=None,
                    disc_clearance=2 * MM, box_margin=20 * MM, n_angles=720):
     """Build the crusher walls from :class:`CrusherParams` (construction: module docstring).
 
     cap_angle: slope of the mantle cap to the horizontal (rad, in (0, 90 deg));
     None = the cone angle (the cap continues the generator to the apex).
     close_bottom: start the mantle profile with its bottom disc (0,0)-(R_bot_m,0).
-    bin_height: feed bin height (m); None = :func:`feed_bin_height` of the bin radius.
+    bin_height: feed bin height (m); None = :func:`feed_bin_height` of the bin radius for
+    ``bin_feed`` = (number of balls, d_min, d_max in m), or for the paper's feed (200
+    balls of 14-28 mm) when that is None too.
     disc_clearance: radial clearance (m) of wall 2's hole around the mantle apex.
     box_margin: margin (m) of the domain box around all walls.
     n_angles: phases per revolution for the CSS solve and the final measurement.
@@ -748,7 +750,7 @@ def build_geometry(params, *, cap_angle=None, close_bottom=True, bin_height=None
     z_top = float(T[1])
     bin_radius = float(T[0])
     if bin_height is None:
-        bin_height = feed_bin_height(bin_radius)
+        bin_height = feed_bin_height(bin_radius, *(bin_feed or ()))
     bin_height = _number("bin_height", bin_height)
     if not bin_height > 0:
         raise ValueError(f"bin_height must be > 0 m, got {bin_height}")

@@ -86,3 +86,18 @@ def test_a_choke_fed_run_balances_its_mass_and_holds_its_level(tmp_path):
     assert len(bt) == int(round(s["simulated_time_s"] / period))
     assert s["stop_reason"] == "steady state measured" or \
         s["stop_reason"].startswith("time limit")
+
+
+def test_the_feed_bin_is_sized_from_the_feed():
+    """Batch mode: a bin for feed.n balls of the feed's sizes (the paper's 200 balls of
+    14-28 mm keep the paper's bin); choke mode: the choke level plus the top-up slab."""
+    from taichi_crusher import geometry
+    paper = cfg.build(cfg.CrusherConfig, {})
+    geo = cfg.crusher_geometry(paper)
+    assert geo.bin_height == geometry.feed_bin_height(geo.bin_radius)
+    big = cfg.build(cfg.CrusherConfig, {"feed": {"n": 600}})       # refused by the old bin
+    tall = cfg.crusher_geometry(big)
+    assert tall.bin_height == geometry.feed_bin_height(tall.bin_radius, 600, 0.014, 0.028)
+    assert tall.bin_height > 2.5 * geo.bin_height
+    ch = cfg.build(cfg.CrusherConfig, {"feed": {"mode": "choke", "choke_level_mm": 50}})
+    assert cfg.crusher_geometry(ch).bin_height == pytest.approx(0.050 + 3 * 0.028)

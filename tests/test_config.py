@@ -62,9 +62,14 @@ CRUSHER = [
                                                                "opens"),
     # feeds that cannot enter the feed opening or be placed in the bin
     ({"feed": {"d_max_mm": 400}}, "feed.d_max_mm = 400.0 mm is out of range: allowed (0, 55) mm"),
-    ({"feed": {"n": 1000}}, "feed.n = 1000 balls of feed.d_min_mm - d_max_mm = 14.0 - 28.0 mm "
-                            "cannot be placed in the feed bin"),
-    ({"feed": {"n": 200, "d_min_mm": 50, "d_max_mm": 54}}, "allowed about [1, 2"),
+    ({"feed": {"n": 1000}}, "feed.n = 1000 balls of 14.0 - 28.0 mm need a feed bin 1.25 m "
+                            "tall, above the 1.0 m"),
+    ({"feed": {"mode": "choke", "choke_level_mm": 2000}}, "feed.choke_level_mm = 2000.0 mm need "
+                                                         "a feed bin"),
+    ({"feed": {"mode": "batched"}}, "feed.mode"),
+    ({"feed": {"psd_sizes_mm": [14, 28], "psd_passing_pct": [0, 100]}},
+     "a feed PSD table is for feed.mode = choke"),
+    ({"feed": {"n": 200, "d_min_mm": 50, "d_max_mm": 54}}, "need a feed bin 3.40 m tall"),
     ({"geometry": {"cone_angle_deg": 10}}, "feed.d_max_mm = 28.0 mm is out of range: allowed "
                                            "(0, 7.44) mm"),
 ]

@@ -175,7 +175,7 @@ class Breaker:
 
     def __init__(self, kind="triple", sigma0_ref=18.2e6, d0=0.028, b=-1.1, m=2.65, d_min=0.004,
                  relaxation="expand", rng=None, freeze_max_cycles=5000,
-                 grow_speed=0.5, freeze_energy_tolerance=1.0):
+                 grow_speed=0.5, freeze_energy_tolerance=1.0, max_events=None):
         if kind not in SPLITS:
             raise ValueError(f"breakage.split must be triple or equal, got {kind!r}")
         if relaxation not in RELAXATIONS:
@@ -188,6 +188,7 @@ class Breaker:
         self.freeze_max_cycles = freeze_max_cycles
         self.grow_speed = float(grow_speed)
         self.freeze_energy_tolerance = float(freeze_energy_tolerance)
+        self.max_events = max_events
         self.events = []
         self.freeze_cycles = 0
         self.freezes = 0
@@ -281,3 +282,7 @@ class Breaker:
                           freeze_energy_start_j=log.energy_start_j,
                           freeze_energy_end_j=log.energy_end_j, freeze_wall_s=log.wall_s)
         self.events.extend(parents)
+        if self.max_events is not None and len(self.events) > self.max_events:
+            from .simulation import SimulationError
+            raise SimulationError(f"t = {t:.6g} s: breakage cascade: {len(self.events)} breakage "
+                                  f"events, more than breakage.max_events = {self.max_events}")

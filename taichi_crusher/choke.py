@@ -260,7 +260,9 @@ def write(conf, out_dir, sim, geo, breaker, feeder, rows, product, window, perio
             window_events=events, events_per_t=events / (mass / 1e3) if mass > 0 else np.nan,
             **sizes)
     summary.update(simulated_time_s=sim.time, breakage_events=len(breaker.events) if breaker
-                   else 0, final_balls=len(retained), steps=sim.steps, dt_s=sim.dt,
+                   else 0, ejected_fines=len(sim.ejected),
+                   ejected_fines_kg=sum(e["mass_kg"] for e in sim.ejected),
+                   final_balls=len(retained), steps=sim.steps, dt_s=sim.dt,
                    wall_time_s=wallclock.time() - started,
                    cpu_time_s=wallclock.process_time() - cpu_started,
                    particle_steps_per_s=float(np.sum(np.diff(ts["steps"]) *

@@ -596,6 +596,10 @@ class BreakageConfig:
                                  doc="relaxation grow: speed at which a fragment's contact "
                                      "radius grows to its radius")
     seed: int = spec(DEFAULT_SEED, "", lo=0, doc="random seed of strengths and split axes")
+    max_events: typing.Optional[int] = spec(
+        None, "", lo=1, doc="stop the run (error: breakage cascade) past this many breakage "
+                            "events, e.g. a freeze whose jams re-break fragments at once; "
+                            "null: no cap")
 
     def engine_switches(self):
         """Simulation keyword arguments compiling in what this model needs."""
@@ -612,7 +616,8 @@ class BreakageConfig:
                        b=self.size_exponent_b, m=self.weibull_modulus, d_min=self.d_min_mm * 1e-3,
                        relaxation=self.relaxation, rng=np.random.default_rng(self.seed),
                        freeze_max_cycles=self.freeze_max_cycles, grow_speed=self.grow_speed_m_s,
-                       freeze_energy_tolerance=self.freeze_energy_tolerance)
+                       freeze_energy_tolerance=self.freeze_energy_tolerance,
+                       max_events=self.max_events)
 
 
 @dataclass(frozen=True)

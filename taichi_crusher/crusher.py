@@ -84,6 +84,7 @@ def build(conf: cfg.CrusherConfig):
         sim.add_balls(x, d / 2, strength=strength)
     sim.set_exit(geo.exit_z, exit_radius)
     sim.set_speed_bound(n.max_speed_m_s)
+    sim.set_eject_unbreakable(bc.enabled)
     return sim, geo, d, breaker
 
 
@@ -240,6 +241,7 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
         specific_energy_kwh_t=work / product_mass / 3600.0 if product_mass > 0 else np.nan,
         settled_at_s=settled_at, simulated_time_s=sim.time, mantle_time_s=running,
         breakage_events=len(breaker.events) if breaker else 0,
+        ejected_fines=len(sim.ejected), ejected_fines_kg=sum(e["mass_kg"] for e in sim.ejected),
         freezes=breaker.freezes if breaker else 0,
         freeze_cycles=breaker.freeze_cycles if breaker else 0,
         freezes_unrelaxed=breaker.freezes_unrelaxed if breaker else 0,

@@ -111,6 +111,7 @@ class Simulation:
         e.alpha[None] = contact.local_damping
         self._primed = False
         self._next_ident = 0
+        self.ejected = []
 
     # ------------------------------------------------------------ balls
     @property
@@ -284,6 +285,16 @@ class Simulation:
         farther out is an error (lost)."""
         self.engine.exit_z[None] = float(z)
         self.engine.exit_r2[None] = float(radius) ** 2
+
+    def set_eject_unbreakable(self, on=True):
+        """A ball that cannot break (strength 0: below the comminution limit) and passes
+        the speed bound leaves the scene as product instead of stopping the run: nipped
+        by rigid walls in a gap smaller than itself, alone or in a bridge of such balls,
+        it is squeezed out at the speed the closing gap forces on it (a real fine would
+        be crushed finer; docs/breakage.md). The engine takes it out within the step,
+        stamping its exit time as the exit plane does; each is logged in ``ejected``
+        (time, ident, diameter, mass, speed, position) after the chunk of steps."""
+        self.engine.eject_unbreakable[None] = int(bool(on))
 
     def set_speed_bound(self, speed):
         """A ball faster than ``speed`` (m/s) stops the run with an error."""
@@ -476,6 +487,8 @@ class Simulation:
             todo = min(todo, self.chunk_steps)
             self.engine.advance(todo, self.serial())
             self._check()
+            if int(self.engine.ejected[None]) > len(self.ejected):
+                self._log_ejected()
             if self.requested_dt is None:
                 self._set_dt()      # the contacts have changed: so may the limit
             count = int(self.engine.broken_count[None])
@@ -495,6 +508,20 @@ class Simulation:
             e.domain_lo, e.domain_hi, e.cell_size, e.skin, e.rotation, e.local_damping, e.breakage,
             e.grow, e.n_workers)
         self.engine.copy_from(old)
+
+    def _log_ejected(self):
+        """Log the balls the engine took out past the speed bound (set_eject_unbreakable)."""
+        b = self.all_balls()
+        seen = {e["ident"] for e in self.ejected}
+        fast = np.sum(b["v"] ** 2, axis=1) > float(self.engine.max_speed2[None])
+        for i in np.flatnonzero((b["active"] == 0) & (b["exit_time"] > 0) & fast &
+                                (b["strength"] == 0.0)):
+            if int(b["ident"][i]) not in seen:
+                self.ejected.append(dict(
+                    time_s=float(b["exit_time"][i]), ident=int(b["ident"][i]),
+                    diameter_mm=2e3 * float(b["radius"][i]), mass_kg=float(b["mass"][i]),
+                    speed_m_s=float(np.linalg.norm(b["v"][i])), x_m=float(b["x"][i][0]),
+                    y_m=float(b["x"][i][1]), z_m=float(b["x"][i][2])))
 
     def _check(self):
         """Handle the engine status: grow on pair overflow, raise on errors."""

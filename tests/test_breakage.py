@@ -6,7 +6,7 @@ import pytest
 
 from taichi_crusher import bed, breakage, walls
 from taichi_crusher.engine import FORCE_CRITERION, Q_CRITERION
-from taichi_crusher.simulation import Contact, Material, Simulation
+from taichi_crusher.simulation import Contact, Material, Simulation, SimulationError
 
 R = 0.01
 NO_GRAVITY = (0.0, 0.0, 0.0)
@@ -442,3 +442,37 @@ def test_energy_each_relaxation_injects_into_a_packing():
     assert expand["injected_j"] <= 1e-4 * expand["energy_before_j"]
     assert expand["injected_j"] < 1e-2 * slow["injected_j"]
     assert slow["kinetic_end_j"] >= 0.5 * slow["energy_end_j"]
+
+
+def test_an_unbreakable_ball_past_the_speed_bound_leaves_as_product():
+    """With set_eject_unbreakable (the crusher's scenes) a ball below the comminution
+    limit (strength 0) that passes the speed bound leaves the scene, logged, with its
+    exit time; a breakable one still stops the run with the diagnostic."""
+    sim = Simulation(domain=([-0.05] * 3, [0.05] * 3), max_radius=R, gravity=NO_GRAVITY,
+                     kernel_mode="serial", breakage=Q_CRITERION)
+    sim.add_balls([[0.0, 0.0, 0.0], [0.03, 0.0, 0.0]], R / 2, v=[[5.0, 0.0, 0.0], [0.0] * 3],
+                  strength=[0.0, 1e9])
+    sim.set_speed_bound(1.0)
+    sim.set_eject_unbreakable(True)
+    sim.run(steps=5)
+    b = sim.all_balls()
+    assert b["active"].tolist() == [0, 1] and b["exit_time"][0] > 0
+    assert len(sim.ejected) == 1 and sim.ejected[0]["ident"] == 0
+    assert sim.ejected[0]["speed_m_s"] == pytest.approx(5.0)
+    sim.add_balls([[-0.03, 0.0, 0.0]], R / 2, v=[[0.0, 5.0, 0.0]], strength=[1e9])
+    with pytest.raises(SimulationError, match="faster than the speed bound"):
+        sim.run(steps=5)
+
+
+def test_a_breakage_cascade_past_max_events_stops_the_run_with_its_count():
+    """breakage.max_events: the event that takes the count past the cap raises, after
+    the split itself (mass conserved, events logged)."""
+    sim = platen_scene(20e6, speed=0.05)
+    b = breakage.Breaker(kind="triple", rng=np.random.default_rng(2), relaxation="expand",
+                         max_events=0)
+    mass = sim.balls()["mass"].sum()
+    with pytest.raises(SimulationError, match="breakage cascade: 1 breakage events, more than "
+                                              "breakage.max_events = 0"):
+        sim.run(duration=2e-3, on_breakage=b)
+    assert len(b.events) == 1
+    assert sim.balls()["mass"].sum() == pytest.approx(mass, rel=1e-14)

@@ -87,6 +87,10 @@ class Engine(Grid, Forces, Step, Drivers, Diagnostics, Host):
         self.exit_r2 = ti.field(float, ())      # ... if within this squared radius of the z axis
         self.exited = ti.field(ti.i32, ())      # balls that left through the exit
         self.max_speed2 = ti.field(float, ())   # squared speed bound (m^2/s^2): TOO_FAST
+        # 1: a ball of strength 0 (unbreakable) past the speed bound leaves (exit time
+        # stamped, counted in ejected) instead of stopping the run (Simulation.set_eject_unbreakable)
+        self.eject_unbreakable = ti.field(ti.i32, ())
+        self.ejected = ti.field(ti.i32, ())
         # breakage: stress sums, candidates (only used when compiled with a criterion)
         nb = c if self.breakage else 1
         # contact radius of each ball in this force pass (grow: set by the wall loop,

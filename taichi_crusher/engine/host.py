@@ -13,7 +13,7 @@ from .status import NO_BREAKAGE
 #: 0-d fields a grown engine takes over (the list state is rebuilt, not copied)
 CARRIED_SCALARS = ("n_alloc", "time", "epoch_time", "epoch_step", "dt", "beta_n", "beta_s", "mu",
                    "alpha", "steps_done", "rebuilds", "exit_z", "exit_r2", "exited",
-                   "check_breakage", "max_speed2", "regrow")
+                   "check_breakage", "max_speed2", "regrow", "eject_unbreakable", "ejected")
 
 
 class Host:
@@ -51,7 +51,8 @@ class Host:
         self.p.from_numpy({"x": np.zeros((0, 3))})
         self._clear_lists()
         for name in ("n_alloc", "status", "bad_ball", "steps_done", "epoch_step", "rebuilds",
-                     "parity", "exited", "broken_count", "regrow"):
+                     "parity", "exited", "broken_count", "regrow", "eject_unbreakable",
+                     "ejected"):
             getattr(self, name)[None] = 0
         self.exit_z[None] = -np.inf
         self.max_speed2[None] = np.inf

@@ -161,8 +161,13 @@ class Step:
             self.status[None] = code
             self.bad_ball[None] = i
         elif self.p.v[i].norm_sqr() > self.max_speed2[None]:
-            self.status[None] = TOO_FAST
-            self.bad_ball[None] = i
+            if self.eject_unbreakable[None] and self.p.strength[i] == 0.0:
+                self.p.active[i] = 0
+                self.p.exit_time[i] = time + dt
+                ti.atomic_add(self.ejected[None], 1)
+            else:
+                self.status[None] = TOO_FAST
+                self.bad_ball[None] = i
         elif x[2] < self.exit_z[None]:
             if x[0] * x[0] + x[1] * x[1] < self.exit_r2[None]:
                 self.p.active[i] = 0

@@ -440,10 +440,24 @@ class GeometryConfig:
 
 
 @functools.lru_cache(maxsize=64)
-def _built_geometry(params):
-    """geometry.build_geometry, once per parameter set in a process (about 0.3 s each)."""
+def _built_geometry(params, bin_feed=None, bin_height=None):
+    """geometry.build_geometry, once per parameter set and bin in a process (about 0.3 s
+    each; the config's checks and the scene share it)."""
     from . import geometry
-    return geometry.build_geometry(params)
+    return geometry.build_geometry(params, bin_feed=bin_feed, bin_height=bin_height)
+
+
+def crusher_geometry(conf):
+    """The crusher's geometry for a config: its feed bin sized for the batch feed
+    (feed.n balls of d_min_mm - d_max_mm at a loose packing, geometry.feed_bin_height)
+    or, in choke mode, for the choke level (feed.choke_bin_height)."""
+    from . import feed
+    f = conf.feed
+    if f.mode == "choke":
+        return _built_geometry(conf.geometry.params(), bin_height=feed.choke_bin_height(
+            f.choke_level_mm * 1e-3, f.d_max_mm * 1e-3))
+    return _built_geometry(conf.geometry.params(), bin_feed=(f.n, f.d_min_mm * 1e-3,
+                                                             f.d_max_mm * 1e-3))
 
 
 @dataclass(frozen=True)
@@ -498,9 +512,59 @@ class CrusherOutputConfig:
             raise ConfigError(f"{_join(where, 'sieves_mm')} must be a non-empty increasing list")
 
 
+#: feed modes of the crusher scene
+FEED_MODES = ("batch", "choke")
+
+
 @dataclass(frozen=True)
 class CrusherFeedConfig(BallFeedConfig):
-    n: int = spec(200, "", lo=1, hi=1_000_000, doc="number of feed balls (paper: 200)")
+    n: int = spec(200, "", lo=1, hi=1_000_000, doc="number of feed balls (paper: 200; batch "
+                                                    "mode only)")
+    mode: str = spec("batch", choices=FEED_MODES,
+                     doc="batch: feed.n balls once (paper); choke: the feed bin kept filled to "
+                         "choke_level_mm (docs/choke.md)")
+    choke_level_mm: float = spec(80.0, "mm", lo=0, lo_open=True,
+                                 doc="choke mode: feed level held in the bin, above the concave "
+                                     "top (volume of the balls there / (0.6 x bin area))")
+    top_up_every_s: float = spec(0.01, "s", lo=0, lo_open=True,
+                                 doc="choke mode: time between feed top-ups (rounded to a whole "
+                                     "fraction of a gyration)")
+    psd_sizes_mm: typing.Optional[typing.Tuple[float, ...]] = spec(
+        None, "mm", lo=0, lo_open=True,
+        doc="choke mode: sieve sizes of a feed PSD table (null: d uniform in [d_min, d_max])")
+    psd_passing_pct: typing.Optional[typing.Tuple[float, ...]] = spec(
+        None, "%", lo=0, hi=100, doc="choke mode: cumulative % passing by mass at psd_sizes_mm")
+
+    def validate(self, where):
+        super().validate(where)
+        sizes, passing = self.psd_sizes_mm, self.psd_passing_pct
+        if (sizes is None) != (passing is None):
+            raise ConfigError(f"{_join(where, 'psd_sizes_mm')} and psd_passing_pct go together: "
+                              f"give both or neither")
+        if sizes is not None:
+            if len(sizes) != len(passing) or len(sizes) < 2:
+                raise ConfigError(f"{_join(where, 'psd_passing_pct')} needs one value per size "
+                                  f"of psd_sizes_mm (at least 2), got {len(passing)} for "
+                                  f"{len(sizes)}")
+            if list(sizes) != sorted(set(sizes)) or list(passing) != sorted(passing) or \
+                    passing[-1] <= passing[0]:
+                raise ConfigError(f"{_join(where, 'psd_sizes_mm')} must increase and "
+                                  f"psd_passing_pct rise with it")
+            if self.mode != "choke":
+                raise ConfigError(f"{_join(where, 'psd_sizes_mm')}: a feed PSD table is for "
+                                  f"feed.mode = choke (batch mode draws feed.n balls uniform in "
+                                  f"[d_min_mm, d_max_mm])")
+            if sizes[0] < self.d_min_mm - 1e-9 or sizes[-1] > self.d_max_mm + 1e-9:
+                raise ConfigError(f"{_join(where, 'psd_sizes_mm')} must lie within [d_min_mm, "
+                                  f"d_max_mm] = [{self.d_min_mm}, {self.d_max_mm}] mm")
+
+
+@dataclass(frozen=True)
+class CrusherSteadyConfig:
+    """Choke mode: steady state detection and the measuring window (steady.py)."""
+    batch_gyrations: int = spec(1, "", lo=1, doc="gyrations per batch of the series")
+    min_batches: int = spec(10, "", lo=3, doc="batches the steady part must hold")
+    window_gyrations: int = spec(20, "", lo=2, doc="gyrations measured once steady")
 
 
 @dataclass(frozen=True)
@@ -532,6 +596,10 @@ class BreakageConfig:
                                  doc="relaxation grow: speed at which a fragment's contact "
                                      "radius grows to its radius")
     seed: int = spec(DEFAULT_SEED, "", lo=0, doc="random seed of strengths and split axes")
+    max_events: typing.Optional[int] = spec(
+        None, "", lo=1, doc="stop the run (error: breakage cascade) past this many breakage "
+                            "events, e.g. a freeze whose jams re-break fragments at once; "
+                            "null: no cap")
 
     def engine_switches(self):
         """Simulation keyword arguments compiling in what this model needs."""
@@ -548,7 +616,8 @@ class BreakageConfig:
                        b=self.size_exponent_b, m=self.weibull_modulus, d_min=self.d_min_mm * 1e-3,
                        relaxation=self.relaxation, rng=np.random.default_rng(self.seed),
                        freeze_max_cycles=self.freeze_max_cycles, grow_speed=self.grow_speed_m_s,
-                       freeze_energy_tolerance=self.freeze_energy_tolerance)
+                       freeze_energy_tolerance=self.freeze_energy_tolerance,
+                       max_events=self.max_events)
 
 
 @dataclass(frozen=True)
@@ -565,10 +634,11 @@ class CrusherConfig:
     settle: CrusherSettleConfig = field(default_factory=CrusherSettleConfig)
     stop: CrusherStopConfig = field(default_factory=CrusherStopConfig)
     output: CrusherOutputConfig = field(default_factory=CrusherOutputConfig)
+    steady: CrusherSteadyConfig = field(default_factory=CrusherSteadyConfig)
 
     def validate(self, where):
         """f64 only; a fixed dt must be stable for the feed; the feed must enter the feed
-        opening and fit in the geometry's feed bin."""
+        opening and (batch mode) fit in the geometry's feed bin."""
         from . import feed
         if self.numerics.precision == "f32":
             raise ConfigError(f"{_join(where, 'numerics.precision')} = f32 is refused for the "
@@ -578,7 +648,7 @@ class CrusherConfig:
                               "would not move; use f64")
         _check_dt(self, where)
         f = self.feed
-        geo = _built_geometry(self.geometry.params())
+        geo = crusher_geometry(self)
         key = lambda name: _join(where, f"feed.{name}")
         opening = geo.feed_gap_measured * 1e3
         fit = min(opening, 2e3 * geo.bin_radius, 1e3 * geo.bin_height - 2.0)
@@ -588,6 +658,15 @@ class CrusherConfig:
                 f"balls no larger than the feed opening (geometry.feed_opening_mm = "
                 f"{self.geometry.feed_opening_mm} mm) and the feed bin (radius "
                 f"{geo.bin_radius * 1e3:.1f} mm, height {geo.bin_height * 1e3:.0f} mm, {BIN_KEYS})")
+        if geo.bin_height > MAX_BIN_HEIGHT_M:
+            what = (f"{key('choke_level_mm')} = {f.choke_level_mm} mm" if f.mode == "choke" else
+                    f"{key('n')} = {f.n} balls of {f.d_min_mm} - {f.d_max_mm} mm")
+            raise ConfigError(f"{what} need a feed bin {geo.bin_height:.2f} m tall, above the "
+                              f"{MAX_BIN_HEIGHT_M} m the scene's dense grid is sized for"
+                              + ("" if f.mode == "choke" else
+                                 "; for a continuous feed use feed.mode: choke"))
+        if f.mode == "choke":
+            return      # the bin is sized from the choke level (choke.py); feed.n is not used
         # random placement stalls long before a third of the bin is solid
         dmin, dmax = f.d_min_mm * 1e-3, f.d_max_mm * 1e-3
         room = math.pi * geo.bin_radius ** 2 * (geo.bin_height - 0.002)
@@ -600,7 +679,7 @@ class CrusherConfig:
         if f.n > most:
             raise refuse
         try:
-            _placed_feed(f.n, dmin, dmax, f.seed, self.geometry.params())
+            _placed_feed(f.n, dmin, dmax, f.seed, self)
         except feed.PlacementError:
             raise refuse from None
 
@@ -608,14 +687,16 @@ class CrusherConfig:
 #: what sets the feed bin: its radius is the concave top's (R_top_c)
 BIN_KEYS = ("set by geometry.feed_opening_mm, css_mm, throw_mm, bite_angle_deg, cone_angle_deg, "
             "eccentric_angle_deg, parallel_length_mm, mantle_bottom_diameter_mm")
+#: tallest feed bin (m): the domain, and so the dense grid, reaches above it
+MAX_BIN_HEIGHT_M = 1.0
 #: solid fraction of the feed bin beyond which random placement is refused outright
 FEED_FILL_LIMIT = 0.35
 
 
 @functools.lru_cache(maxsize=64)
-def _placed_feed(n, d_min, d_max, seed, params):
+def _placed_feed(n, d_min, d_max, seed, conf):
     from . import feed
-    return feed.crusher_feed(n, d_min, d_max, seed, _built_geometry(params))
+    return feed.crusher_feed(n, d_min, d_max, seed, crusher_geometry(conf))
 
 
 SCENES = {"settle": SettleConfig, "crusher": CrusherConfig}

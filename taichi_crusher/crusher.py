@@ -47,34 +47,44 @@ EVENT_COLUMNS = ["time_s", "parent_id", "diameter_mm", "q_pa", "strength_pa", "x
 
 
 def build(conf: cfg.CrusherConfig):
-    """(Simulation, CrusherGeometry, feed diameters, Breaker or None) for a config; nothing runs."""
+    """(Simulation, CrusherGeometry, feed diameters, Breaker or None) for a config; nothing
+    runs. Batch mode places the feed.n balls in the bin; choke mode starts empty. The
+    bin is sized from the feed (config.crusher_geometry)."""
     n = conf.numerics
     runtime.init(n.arch, n.precision, n.threads)
     params = conf.geometry.params()
-    geo = geometry.build_geometry(params)
+    geo = cfg.crusher_geometry(conf)
+    place_feed = conf.feed.mode == "batch"
     w_ecc = conf.motion.speed_rpm * RPM
     w_spin = geometry.spin_rate(conf.motion.spin, params, w_ecc, conf.motion.spin_rpm * RPM)
     motion = geo.mantle_motion(w_ecc, w_spin)
     c = conf.contact
     bc = conf.breakage
-    d, x = feed.crusher_feed(conf.feed.n, conf.feed.d_min_mm * 1e-3, conf.feed.d_max_mm * 1e-3,
-                             conf.feed.seed, geo)
-    lo, hi, exit_radius = machine.domain(geo, d.max())
+    d_max = conf.feed.d_max_mm * 1e-3
+    if place_feed:
+        d, x = feed.crusher_feed(conf.feed.n, conf.feed.d_min_mm * 1e-3, d_max, conf.feed.seed,
+                                 geo)
+        d_max = d.max()
+    else:
+        d, x = np.zeros(0), np.zeros((0, 3))
+    lo, hi, exit_radius = machine.domain(geo, d_max)
     wall_list = machine.machine_walls(geo, motion, w_ecc, w_spin, c,
                                       conf.feed.d_max_mm * 1e-3, bottom=lo[2])
     sim = Simulation(
-        domain=(lo, hi), walls=wall_list, max_radius=d.max() / 2,
+        domain=(lo, hi), walls=wall_list, max_radius=d_max / 2,
         material=conf.material.model(), contact=c.model(), dt=n.dt, dt_safety=n.dt_safety,
         skin_ratio=n.skin_ratio, kernel_mode=n.kernel_mode,
         # fragments multiply the ball count; growing past the capacity recompiles the
         # kernels (seconds), so start with room for a few generations
-        capacity=max(8 * conf.feed.n, 4096) if bc.enabled else conf.feed.n,
+        capacity=max(8 * conf.feed.n, 4096) if bc.enabled or not place_feed else conf.feed.n,
         **bc.engine_switches())
     breaker = bc.breaker()
-    strength = breaker.strengths(d) if breaker else None
-    sim.add_balls(x, d / 2, strength=strength)
+    if place_feed:
+        strength = breaker.strengths(d) if breaker else None
+        sim.add_balls(x, d / 2, strength=strength)
     sim.set_exit(geo.exit_z, exit_radius)
     sim.set_speed_bound(n.max_speed_m_s)
+    sim.set_eject_unbreakable(bc.enabled)
     return sim, geo, d, breaker
 
 
@@ -84,6 +94,9 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
     progress: called with a line per output interval; bar: show one progress bar over
     simulated time (progress.RunBar). ``output.snapshot_every_s`` writes ParaView
     snapshots (snapshot.Snapshots)."""
+    if conf.feed.mode == "choke":
+        from . import choke
+        return choke.run(conf, out_dir, progress=progress, bar=bar)
     started = wallclock.time()
     cpu_started = wallclock.process_time()
     sim, geo, d, breaker = build(conf)
@@ -228,6 +241,7 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
         specific_energy_kwh_t=work / product_mass / 3600.0 if product_mass > 0 else np.nan,
         settled_at_s=settled_at, simulated_time_s=sim.time, mantle_time_s=running,
         breakage_events=len(breaker.events) if breaker else 0,
+        ejected_fines=len(sim.ejected), ejected_fines_kg=sum(e["mass_kg"] for e in sim.ejected),
         freezes=breaker.freezes if breaker else 0,
         freeze_cycles=breaker.freeze_cycles if breaker else 0,
         freezes_unrelaxed=breaker.freezes_unrelaxed if breaker else 0,

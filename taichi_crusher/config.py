@@ -410,8 +410,10 @@ class GeometryConfig:
             raise ConfigError(
                 f"{key('bite_angle_deg')} = {self.bite_angle_deg} deg is out of range: allowed "
                 f"({b_lo:.4g}, {b_hi:.4g}) deg for this geometry (below: the mantle frustum "
-                f"passes the cone apex; above: the upper concave no longer rises inwards, "
-                f"90 - cone_angle_deg + eccentric_angle_deg)")
+                f"(feed_opening_mm - css_mm = {gap:g} mm) / sin(bite angle) passes the cone "
+                f"apex of mantle_bottom_diameter_mm = {self.mantle_bottom_diameter_mm} mm; "
+                f"above: the upper concave no longer rises inwards, 90 - cone_angle_deg + "
+                f"eccentric_angle_deg)")
         # the concave top (its radius R_top_c, the feed bin's) must stay off the axis
         p = self.params()
         e = p.e / 1e-3
@@ -430,7 +432,7 @@ class GeometryConfig:
                 from None
         if geometry.concave_crosses_mantle(geo):
             raise ConfigError(f"{where or 'geometry'}: the concave crosses the mantle during "
-                              f"a revolution; change cone_angle_deg, bite_angle_deg or "
+                              f"a revolution; change css_mm, cone_angle_deg, bite_angle_deg or "
                               f"eccentric_angle_deg")
         if not geo.oss_measured > geo.css_measured + 1e-6:
             raise ConfigError(
@@ -661,7 +663,8 @@ class CrusherConfig:
         if geo.bin_height > MAX_BIN_HEIGHT_M:
             what = (f"{key('choke_level_mm')} = {f.choke_level_mm} mm" if f.mode == "choke" else
                     f"{key('n')} = {f.n} balls of {f.d_min_mm} - {f.d_max_mm} mm")
-            raise ConfigError(f"{what} need a feed bin {geo.bin_height:.2f} m tall, above the "
+            raise ConfigError(f"{what} need a feed bin {geo.bin_height:.2f} m tall (radius "
+                              f"{geo.bin_radius * 1e3:.1f} mm, {BIN_KEYS}), above the "
                               f"{MAX_BIN_HEIGHT_M} m the scene's dense grid is sized for"
                               + ("" if f.mode == "choke" else
                                  "; for a continuous feed use feed.mode: choke"))

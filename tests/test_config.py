@@ -63,7 +63,7 @@ CRUSHER = [
     # feeds that cannot enter the feed opening or be placed in the bin
     ({"feed": {"d_max_mm": 400}}, "feed.d_max_mm = 400.0 mm is out of range: allowed (0, 55) mm"),
     ({"feed": {"n": 1000}}, "feed.n = 1000 balls of 14.0 - 28.0 mm need a feed bin 1.25 m "
-                            "tall, above the 1.0 m"),
+                            "tall (radius 75.0 mm, set by geometry.feed_opening_mm"),
     ({"feed": {"mode": "choke", "choke_level_mm": 2000}}, "feed.choke_level_mm = 2000.0 mm need "
                                                          "a feed bin"),
     ({"feed": {"mode": "batched"}}, "feed.mode"),

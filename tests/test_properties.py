@@ -146,7 +146,7 @@ def test_random_configs_are_accepted_or_refused_naming_the_key(changes):
             event("refused")
             return
     event("accepted")
-    geo = geometry.build_geometry(conf.geometry.params())
+    geo = cfg.crusher_geometry(conf)
     f = conf.feed
     d, x = feed.crusher_feed(f.n, f.d_min_mm * 1e-3, f.d_max_mm * 1e-3, f.seed, geo)
     assert d.max() < geo.feed_gap_measured

@@ -14,8 +14,10 @@ are within their scatter, and the sizes agree within the combined ranges.
     python bench/fidelity.py --out results/fidelity --jobs 2
     python bench/fidelity.py --out results/fidelity --presets paper fast --findings css
 
-Every case goes through the sweep runner (--resume is implied: rerun the same
-command to finish an interrupted table). Writes effects.csv, cases.csv and a
+Each setting of each finding and preset is its own case set (folder
+<preset>_<finding>_lo or _hi), so that two processes can share the work
+(--settings lo / hi); every case goes through the sweep runner (--resume is
+implied: rerun the same command to finish an interrupted table). Writes effects.csv, cases.csv and a
 README generated from them into --out.
 """
 import argparse
@@ -48,7 +50,7 @@ FINDINGS = {
 STRENGTH = ("sigma0", "b", "m")
 PRESETS = {
     "paper": {},
-    "paper_freeze": {"breakage.relaxation": "freeze"},
+    "paper_freeze": {"breakage.relaxation": "freeze", "breakage.max_events": 5000},
     "fast": {"material.youngs_modulus_gpa": 5, "numerics.dt_safety": 0.5},
     "E70_dt05": {"numerics.dt_safety": 0.5},
     "E10_dt05": {"material.youngs_modulus_gpa": 10, "numerics.dt_safety": 0.5},
@@ -61,12 +63,20 @@ MECH_COLS = ["folder", "setting", "seeds", "events", "nip_pct", "one_wall_pct", 
              "needed_over_stroke_median", "needed_over_stroke_max", "height_mm_median"]
 
 
-def run_case_set(preset, finding, seeds, out, jobs):
+SETTINGS = ("lo", "hi")
+
+
+def folder_name(preset, finding, which):
+    """The case set of one setting ('lo': the first, 'hi': the second) of a finding."""
+    return f"{preset}_{finding}_{which}"
+
+
+def run_case_set(preset, finding, which, seeds, out, jobs):
     key, lo, hi, _ = FINDINGS[finding]
-    name = f"{preset}_{finding}"
+    name = folder_name(preset, finding, which)
     path = os.path.join(out, f"{name}.sweep.yaml")
     spec = {"base": os.path.relpath(os.path.join(ROOT, "configs", "paper.yaml"), out),
-            "axes": {key: [lo, hi]}, "seeds": list(seeds),
+            "axes": {key: [lo if which == "lo" else hi]}, "seeds": list(seeds),
             "set": {"numerics.kernel_mode": "serial", **PRESETS[preset]}}
     os.makedirs(out, exist_ok=True)
     with open(path, "w") as fh:
@@ -74,10 +84,10 @@ def run_case_set(preset, finding, seeds, out, jobs):
     sweep.run(sweep.Sweep(path), os.path.join(out, name), jobs=jobs, resume=True, progress=False)
 
 
-def cases(out, preset, finding, finest):
+def cases(out, preset, finding, which, finest):
     """One row per case: setting, seed, outcome and the statistics from product.csv."""
     key = FINDINGS[finding][0]
-    folder = os.path.join(out, f"{preset}_{finding}")
+    folder = os.path.join(out, folder_name(preset, finding, which))
     s = pd.read_csv(os.path.join(folder, "summary.csv"))
     rows = []
     for _, r in s.iterrows():
@@ -183,6 +193,9 @@ def main():
     p.add_argument("--presets", nargs="+", default=["paper", "paper_freeze", "fast"],
                    choices=list(PRESETS))
     p.add_argument("--findings", nargs="+", default=list(FINDINGS), choices=list(FINDINGS))
+    p.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=SETTINGS,
+                   help="which of each finding's two settings to run (each is its own case "
+                        "set, so two processes can run the two at once)")
     p.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3])
     p.add_argument("--finest-mm", type=float, default=4.0,
                    help="the fine sieve reported beside 8 mm (the finest one that carries "
@@ -194,25 +207,27 @@ def main():
                         "README checks that taichi_crusher/ is the same at this commit)")
     args = p.parse_args()
     started = time.time()
-    plan = [(pr, f) for pr in args.presets for f in args.findings
+    plan = [(pr, f, w) for pr in args.presets for f in args.findings for w in args.settings
             if pr != "paper_freeze" or f in STRENGTH]
     if not args.compare_only:
-        for preset, finding in plan:
-            run_case_set(preset, finding, args.seeds, args.out, args.jobs)
-            print(f"{preset} {finding}: done", flush=True)
-    table = pd.concat([cases(args.out, pr, f, args.finest_mm) for pr, f in plan
-                       if os.path.exists(os.path.join(args.out, f"{pr}_{f}", "summary.csv"))],
+        for preset, finding, which in plan:
+            run_case_set(preset, finding, which, args.seeds, args.out, args.jobs)
+            print(f"{preset} {finding} {which}: done", flush=True)
+    done = [(pr, f, w) for pr, f, w in plan
+            if os.path.exists(os.path.join(args.out, folder_name(pr, f, w), "summary.csv"))]
+    if not done:
+        print("no finished case set yet")
+        return
+    table = pd.concat([cases(args.out, pr, f, w, args.finest_mm) for pr, f, w in done],
                       ignore_index=True)
     eff = effects(table)
     ver = verdicts(eff)
     lev = levels(table)
     mech_cases, mech_events = [], []
-    for pr, f in plan:
-        folder = os.path.join(args.out, f"{pr}_{f}")
-        if os.path.exists(os.path.join(folder, "summary.csv")):
-            rows, frames = mechanism.folder_rows(folder)
-            mech_cases += rows
-            mech_events += frames
+    for pr, f, w in done:
+        rows, frames = mechanism.folder_rows(os.path.join(args.out, folder_name(pr, f, w)))
+        mech_cases += rows
+        mech_events += frames
     mech = mechanism.by_setting(pd.DataFrame(mech_cases))
     write_csv(pd.DataFrame(mech_cases), os.path.join(args.out, "mechanism_cases.csv"))
     write_csv(mech, os.path.join(args.out, "mechanism.csv"))
@@ -229,7 +244,7 @@ def main():
     text = f"""# The paper's findings at its fidelity and with preset candidates
 
 Made by `python bench/fidelity.py --out {args.out} --presets {' '.join(args.presets)}
---findings {' '.join(args.findings)} --seeds {' '.join(map(str, args.seeds))} --jobs {args.jobs}`
+--findings {' '.join(args.findings)} --settings {' '.join(args.settings)} --seeds {' '.join(map(str, args.seeds))} --jobs {args.jobs}`
 at commit {this_commit()} ({time.time() - started:.0f} s wall for this call; machine: {machine()}).
 {package_note(args.runs_commit)}
 Base: configs/paper.yaml (E = 70 GPa, dt safety 0.2, default relaxation); presets:

@@ -1,0 +1,18 @@
+# The paper's chamber (Table 1, CSS 15 mm, 300 rpm) run choke fed (docs/choke.md):
+# the feed bin kept filled 60 mm above the concave top with balls of 14-28 mm,
+# breakage with Table 4 strengths (triple split, expand relaxation), the fast
+# preset's E = 5 GPa and dt 0.5 of the critical step. The run stops once the exit
+# mass flow and the hold-up are steady and 20 more gyrations have been measured
+# (capacity, power, specific energy, hold-up, window PSD), or at 12 s.
+# Not yet measured: its run time (issue 17 asks under 20 minutes on 2 cores).
+scene: crusher
+geometry: {css_mm: 15}
+motion: {speed_rpm: 300}
+feed: {mode: choke, choke_level_mm: 60, d_min_mm: 14, d_max_mm: 28, seed: 1,
+       top_up_every_s: 0.01}
+material: {density: 2650, youngs_modulus_gpa: 5.0}
+breakage: {enabled: true, split: triple, relaxation: expand}
+numerics: {dt_safety: 0.5}
+stop: {time_s: 12.0, stall_s: 1.0}
+steady: {batch_gyrations: 1, min_batches: 10, window_gyrations: 20}
+output: {every_s: 0.01}

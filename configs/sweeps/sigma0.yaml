@@ -2,4 +2,4 @@
 base: ../fast.yaml
 axes:
   breakage.sigma0_ref_mpa: [0.8, 10, 20, 80]
-seeds: [1, 2]
+seeds: [1, 2, 3, 4, 5]

@@ -2,4 +2,4 @@
 base: ../fast.yaml
 axes:
   breakage.size_exponent_b: [-0.5, -1.1, -1.7]
-seeds: [1, 2]
+seeds: [1, 2, 3, 4, 5]

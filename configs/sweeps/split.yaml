@@ -2,4 +2,4 @@
 base: ../fast.yaml
 axes:
   breakage.split: [triple, equal]
-seeds: [1, 2]
+seeds: [1, 2, 3, 4, 5]

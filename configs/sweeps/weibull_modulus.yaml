@@ -2,4 +2,4 @@
 base: ../fast.yaml
 axes:
   breakage.weibull_modulus: [2.65, 2.95, 5.0]
-seeds: [1, 2]
+seeds: [1, 2, 3, 4, 5]

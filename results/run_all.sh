@@ -1,0 +1,33 @@
+#!/bin/bash
+# Every paper sweep of configs/sweeps/ (5 replicate seeds each) and the quick case
+# at one commit, then results/paper_checks.md (issue 14, item 3). A sweep folder
+# made from another sweep file (fewer seeds, another base) is removed first (git
+# history keeps it); one from the same file is resumed. Refuses to start with
+# uncommitted changes to the package or the configs, so that every README names
+# the commit that made it.   JOBS=2 bash results/run_all.sh
+set -e
+here=$(cd "$(dirname "$0")/.." && pwd)
+py=${PYTHON:-$here/.venv/bin/python}
+if [ -n "$(git -C "$here" status --porcelain -- taichi_crusher configs)" ]; then
+  echo "error: commit taichi_crusher/ and configs/ first (the results name the commit)" >&2
+  exit 2
+fi
+export JOBS=${JOBS:-2}
+for s in ${SWEEPS:-css speed split sigma0 size_exponent weibull_modulus}; do
+  marker=$here/results/$s/sweep_resolved.yaml
+  if [ -f "$marker" ] && ! "$py" - "$here/configs/sweeps/$s.yaml" "$marker" <<'PY'
+import sys, yaml
+from taichi_crusher import sweep
+new = yaml.safe_load(yaml.safe_dump(sweep.Sweep(sys.argv[1]).resolved(), sort_keys=False))
+sys.exit(0 if yaml.safe_load(open(sys.argv[2])) == new else 1)
+PY
+  then
+    echo "results/$s: made from another sweep file; removing it"
+    rm -rf "$here/results/$s"
+  fi
+  mkdir -p "$here/results/$s"
+  bash "$here/results/run_sweep.sh" "$s"
+done
+bash "$here/results/run_quick.sh"
+"$py" "$here/results/compare.py" > /dev/null
+echo "done: results/paper_checks.md"

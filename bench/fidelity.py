@@ -176,6 +176,34 @@ def levels(table):
     return pd.DataFrame(rows)
 
 
+def plot_effects(eff, path):
+    """effects.png: each finding's effect on P50, P80, % passing 8 mm and events, one
+    bar per preset, the combined seed scatter as its error bar."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    cols = ("P50_mm", "P80_mm", "passing_8mm", "events")
+    findings = [f for f in FINDINGS if f in set(eff["finding"])]
+    presets = [p for p in PRESETS if p in set(eff["preset"])]
+    fig, axes = plt.subplots(1, len(cols), figsize=(4 * len(cols), 0.6 * len(findings) + 1.8))
+    width = 0.8 / max(len(presets), 1)
+    for ax, col in zip(axes, cols):
+        for k, preset in enumerate(presets):
+            e = eff[eff["preset"] == preset].set_index("finding").reindex(findings)
+            pos = np.arange(len(findings)) + (k - (len(presets) - 1) / 2) * width
+            ax.barh(pos, e[col], width, xerr=e[f"{col}_scatter"], label=preset, capsize=2)
+        ax.axvline(0.0, color="k", lw=0.8)
+        ax.set_yticks(np.arange(len(findings)))
+        ax.set_yticklabels([f"{f}\n{FINDINGS[f][1]} -> {FINDINGS[f][2]}" for f in findings],
+                           fontsize=7)
+        ax.set_title(f"change in {col}", fontsize=9)
+        ax.invert_yaxis()
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def package_note(runs_commit):
     """Where the cases ran at another commit: whether its package is this one's."""
     if not runs_commit:
@@ -237,6 +265,7 @@ def main():
     write_csv(eff, os.path.join(args.out, "effects.csv"))
     write_csv(ver, os.path.join(args.out, "verdicts.csv"))
     write_csv(lev, os.path.join(args.out, "levels.csv"))
+    plot_effects(eff, os.path.join(args.out, "effects.png"))
     print(eff.to_string(index=False))
     cols = ["preset", "finding", "change", "seeds", "failed"]
     for c in STATS:
@@ -255,6 +284,8 @@ seed range at the first + seed range at the second. passing_* in % of the produc
 passing_finest at {args.finest_mm} mm.
 
 {md(eff, cols)}
+
+effects.png: the same effects as bars, one per preset, error bar = scatter.
 
 ## Does each preset keep the paper-fidelity effect?
 

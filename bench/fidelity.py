@@ -88,7 +88,7 @@ def cases(out, preset, finding, which, finest):
     """One row per case: setting, seed, outcome and the statistics from product.csv."""
     key = FINDINGS[finding][0]
     folder = os.path.join(out, folder_name(preset, finding, which))
-    s = pd.read_csv(os.path.join(folder, "summary.csv"))
+    s, _ = mechanism.finished_cases(folder)
     rows = []
     for _, r in s.iterrows():
         prod = pd.read_csv(os.path.join(folder, "cases", r["case"], "product.csv"))
@@ -102,6 +102,11 @@ def cases(out, preset, finding, which, finest):
                          events=r["breakage_events"], cpu_s=r["cpu_time_s"],
                          wall_s=r["wall_time_s"]))
     return pd.DataFrame(rows)
+
+
+def spread(values):
+    """Seed range (max - min); NaN from a single seed (its scatter is unknown)."""
+    return float(np.ptp(values)) if len(values) > 1 else np.nan
 
 
 def at_setting(column, value):
@@ -124,7 +129,7 @@ def effects(table):
                    cpu_s_per_case=g["cpu_s"].mean())
         for col in STATS:
             row[col] = b[col].mean() - a[col].mean()
-            row[f"{col}_scatter"] = np.ptp(a[col]) + np.ptp(b[col]) if len(a) and len(b) \
+            row[f"{col}_scatter"] = spread(a[col]) + spread(b[col]) if len(a) and len(b) \
                 else np.nan
         rows.append(row)
     return pd.DataFrame(rows)
@@ -171,7 +176,7 @@ def levels(table):
             for col in STATS:
                 diff = a[col].mean() - b[col].mean()
                 row[f"{col}_diff"] = diff
-                row[f"{col}_within"] = bool(abs(diff) <= np.ptp(a[col]) + np.ptp(b[col]))
+                row[f"{col}_within"] = bool(abs(diff) <= spread(a[col]) + spread(b[col]))
             rows.append(row)
     return pd.DataFrame(rows)
 
@@ -242,7 +247,8 @@ def main():
             run_case_set(preset, finding, which, args.seeds, args.out, args.jobs)
             print(f"{preset} {finding} {which}: done", flush=True)
     done = [(pr, f, w) for pr, f, w in plan
-            if os.path.exists(os.path.join(args.out, folder_name(pr, f, w), "summary.csv"))]
+            if os.path.exists(os.path.join(args.out, folder_name(pr, f, w), "sweep_resolved.yaml"))
+            and len(mechanism.finished_cases(os.path.join(args.out, folder_name(pr, f, w)))[0])]
     if not done:
         print("no finished case set yet")
         return
@@ -280,7 +286,8 @@ Base: configs/paper.yaml (E = 70 GPa, dt safety 0.2, default relaxation); preset
 {'; '.join(f"{k}: {v or 'none'}" for k, v in PRESETS.items() if k in args.presets)}.
 
 Effect = mean at the second setting - mean at the first, over finished seeds; scatter =
-seed range at the first + seed range at the second. passing_* in % of the product mass;
+seed range at the first + seed range at the second (blank where a setting has one
+finished seed: its scatter is unknown). passing_* in % of the product mass;
 passing_finest at {args.finest_mm} mm.
 
 {md(eff, cols)}

@@ -109,14 +109,26 @@ def case_row(f):
         needed_over_stroke_max=float(np.max(f["needed_over_stroke"])))
 
 
-def folder_rows(folder, axis=None):
-    """Per case of a sweep folder: its setting (the sweep's one axis), seed and case_row."""
-    s = pd.read_csv(os.path.join(folder, "summary.csv"))
-    if axis is None:
-        import yaml
-        with open(os.path.join(folder, "sweep_resolved.yaml")) as fh:
-            axes = list(((yaml.safe_load(fh) or {}).get("sweep") or {}).get("axes") or {})
-        axis = axes[0] if axes else None
+def finished_cases(folder):
+    """(summary rows of the cases of a sweep folder that have finished writing, its
+    axis): like the sweep's summary.csv, but also for a sweep still running or
+    stopped part-way (a case counts once its events.csv, written last, exists)."""
+    import yaml
+    with open(os.path.join(folder, "sweep_resolved.yaml")) as fh:
+        spec = yaml.safe_load(fh) or {}
+    axes = list((spec.get("sweep") or {}).get("axes") or {})
+    rows = []
+    for c in spec.get("cases") or []:
+        case = os.path.join(folder, "cases", c["case"])
+        if os.path.exists(os.path.join(case, "events.csv")):
+            rows.append({**c, **pd.read_csv(os.path.join(case, "summary.csv")).iloc[0].to_dict()})
+    return pd.DataFrame(rows), (axes[0] if axes else None)
+
+
+def folder_rows(folder):
+    """Per finished case of a sweep folder: its setting (the sweep's one axis), seed and
+    case_row."""
+    s, axis = finished_cases(folder)
     name = "/".join(os.path.normpath(folder).split(os.sep)[-2:])
     rows, frames = [], []
     for _, r in s.iterrows():

@@ -105,6 +105,8 @@ def verdict(diff, noise, sign):
     """sign +1 / -1: the paper's direction; 0: the paper finds no (or little) effect."""
     if np.isnan(diff):
         return "no data: every run of one of the two settings failed"
+    if np.isnan(noise):
+        return "not judged: one setting has a single seed (its scatter is unknown)"
     if sign == 0:
         return ("reproduced: no effect larger than the seed scatter" if abs(diff) <= noise
                 else "not reproduced: an effect larger than the seed scatter")
@@ -161,6 +163,8 @@ def rank_verdict(effects, stat):
         return "", "no data"
     size = {n: effects[n][stat][0] for n in names}
     found = " > ".join(sorted(names, key=lambda n: -size[n]))
+    if any(np.isnan(effects[n][stat][1]) for n in names):
+        return found, "not judged: a setting with a single seed (scatter unknown)"
     steps = list(zip(names[:-1], names[1:]))
     right = all(size[hi] > size[lo] for hi, lo in steps)
     clear = all(size[hi] - size[lo] > effects[hi][stat][1] + effects[lo][stat][1]

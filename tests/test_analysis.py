@@ -35,6 +35,12 @@ def test_the_ranking_needs_each_step_beyond_both_scatters(sizes, found, verdict)
     assert compare.rank_verdict(effects(*sizes), "P50_mm") == (found, verdict)
 
 
+def test_a_single_seed_leaves_the_ranking_unjudged():
+    e = effects(3.0, 2.0, 0.5)
+    e["sigma0"]["P50_mm"] = (2.0, np.nan)
+    assert compare.rank_verdict(e, "P50_mm")[1].startswith("not judged")
+
+
 def test_a_missing_sweep_gives_no_ranking():
     e = effects(3.0, 2.0, 0.5)
     del e["m"]
@@ -48,6 +54,7 @@ def test_a_missing_sweep_gives_no_ranking():
     (0.2, 0.5, 0, "reproduced: no effect larger than the seed scatter"),
     (0.8, 0.5, 0, "not reproduced: an effect larger than the seed scatter"),
     (np.nan, np.nan, 1, "no data: every run of one of the two settings failed"),
+    (-1.0, np.nan, -1, "not judged: one setting has a single seed (its scatter is unknown)"),
 ])
 def test_a_finding_counts_only_beyond_the_seed_scatter(diff, noise, sign, text):
     assert compare.verdict(diff, noise, sign) == text

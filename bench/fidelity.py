@@ -143,6 +143,8 @@ def verdicts(eff):
         if r["finding"] not in ref.index:
             continue
         p = ref.loc[r["finding"]]
+        if any(np.isnan(p[c]) for c in STATS):
+            continue                 # the paper's own effect is not measured yet
         keeps = []
         for col in STATS:
             real_p = abs(p[col]) > p[f"{col}_scatter"]

@@ -229,9 +229,10 @@ def fidelity_lines():
     for finding, checks in FIDELITY_CHECKS.items():
         for _, r in eff[eff["finding"] == finding].iterrows():
             for col, sign in checks:
+                text = verdict(r[col], r[col + '_scatter'], sign) if not np.isnan(r[col]) else \
+                    "no finished case at one of the settings yet (seeds " + str(r["seeds"]) + ")"
                 lines.append(f"| {finding} | {r['change']} | {r['preset']} | {r['seeds']} | "
-                             f"{col} | {r[col]:+.2f} | {r[col + '_scatter']:.2f} | "
-                             f"{verdict(r[col], r[col + '_scatter'], sign)} |")
+                             f"{col} | {r[col]:+.2f} | {r[col + '_scatter']:.2f} | {text} |")
     lines.append("")
     paper = eff[eff["preset"] == "paper"].set_index("finding")
     if all(n in paper.index for n, *_ in PAPER_RANKING):
@@ -246,6 +247,48 @@ def fidelity_lines():
                                                    for n, *_ in PAPER_RANKING) +
                          f" | {found} | **{text}** |")
         lines.append("")
+    return lines
+
+
+def mechanism_lines():
+    """Where and how the balls broke at each fidelity case set (results/fidelity/mechanism.csv,
+    bench/mechanism.py) and what that says about the strength findings."""
+    path = os.path.join(HERE, "fidelity", "mechanism.csv")
+    lines = ["## Mechanism: where and how the balls break", ""]
+    if not os.path.exists(path):
+        return lines + ["(results/fidelity not run)", ""]
+    m = pd.read_csv(path)
+    cols = ["folder", "setting", "seeds", "events", "nip_pct", "one_wall_pct", "bed_pct",
+            "settling_pct", "q_over_threshold_median", "q_over_threshold_gt2_pct",
+            "needed_over_stroke_median", "needed_over_stroke_max", "height_mm_median"]
+    shown = m[[c for c in cols if c in m.columns]].copy()
+    for c in shown.columns[3:]:
+        shown[c] = [f"{v:.3g}" for v in shown[c]]
+    lines += ["From the events.csv of every case of results/fidelity (bench/mechanism.py): "
+              "shares in % of the breakages after settling (nip: touching mantle and concave; "
+              "one_wall; bed: other balls only), % during settling, q at breakage over the "
+              "criterion's threshold 0.9 x strength (median, % above 2), the compression a ball "
+              "needs to reach its strength, strength x d / (2 E), over the local stroke of the "
+              "mantle (median, largest), and the median height above the exit plane.", "",
+              markdown(shown.set_index("folder")), ""]
+    paper = m[m["folder"].str.contains("/paper_")]
+    if len(paper):
+        nip = paper["nip_pct"]
+        need_med, need_max = paper["needed_over_stroke_median"].max(), \
+            paper["needed_over_stroke_max"].max()
+        q = paper["q_over_threshold_median"]
+        lines += [f"At the paper's fidelity {nip.min():.0f}-{nip.max():.0f} % of the breakages "
+                  f"after settling are of balls gripped by mantle and concave, and q at breakage "
+                  f"is the threshold itself (median q / threshold {q.min():.4f}-{q.max():.4f}): "
+                  f"balls reach their strength gradually as the gap closes on them. The "
+                  f"compression that takes a ball to its strength is at most "
+                  f"{need_med:.2g} of the local stroke in the median case and {need_max:.2g} at "
+                  f"the largest, so a gripped ball breaks whatever its strength within a few "
+                  f"micrometres of the closing gap. What the strength parameters can change is "
+                  f"how many fragments break again and how many fines they leave, not the size "
+                  f"the gap lets through; an effect of strength on P50 and P80 would need a "
+                  f"compression comparable to the stroke: a strength-to-stiffness ratio "
+                  f"sigma / E about {1 / max(need_max, 1e-12):.0f} times the largest here.", ""]
     return lines
 
 
@@ -311,6 +354,7 @@ def main():
              ("m barely matters: P80 from m = 2.65 to 5", "P80_mm", 2.65, 5.0, 0)])
     lines.extend(ranking_lines({name: load(name) for _, name, *_ in PAPER_RANKING}))
     lines.extend(fidelity_lines())
+    lines.extend(mechanism_lines())
     path = os.path.join(HERE, "paper_checks.md")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")

@@ -281,9 +281,9 @@ def main():
     text = f"""# The paper's findings at its fidelity and with preset candidates
 
 Made by `python bench/fidelity.py --out {args.out} --presets {' '.join(args.presets)}
---findings {' '.join(args.findings)} --settings {' '.join(args.settings)} --seeds {' '.join(map(str, args.seeds))} --jobs {args.jobs}`
+--findings {' '.join(args.findings)} --settings {' '.join(args.settings)} --seeds {' '.join(map(str, args.seeds))} --jobs {args.jobs}{' --compare-only' if args.compare_only else ''}`
 at commit {this_commit()} ({time.time() - started:.0f} s wall for this call; machine: {machine()}).
-{package_note(args.runs_commit)}
+{package_note(args.runs_commit)}{' The case sets were run before by the same command without --compare-only, one (preset, finding, --settings) per call, two calls side by side (each case serial on one core).' if args.compare_only else ''}
 Base: configs/paper.yaml (E = 70 GPa, dt safety 0.2, default relaxation); presets:
 {'; '.join(f"{k}: {v or 'none'}" for k, v in PRESETS.items() if k in args.presets)}.
 

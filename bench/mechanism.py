@@ -165,24 +165,13 @@ def by_setting(cases):
     return pd.DataFrame(out)
 
 
-def fmt(v):
-    if isinstance(v, (float, np.floating)):
-        return "" if np.isnan(v) else f"{v:.3g}"
-    return str(v)
-
-
-def md(df, cols):
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    lines += ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for _, r in df.iterrows()]
-    return "\n".join(lines)
-
-
 SHOWN = ["events", "nip_pct", "one_wall_pct", "bed_pct", "closing_pct", "q_over_threshold_median",
          "q_over_threshold_gt2_pct", "needed_over_stroke_median", "needed_over_stroke_max",
          "height_mm_median"]
 
 
 def main():
+    from relaxation import md          # bench/ is on the path when this runs as a script
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("folders", nargs="+", help="sweep output folders (summary.csv, cases/)")
     p.add_argument("--out", required=True)

@@ -33,7 +33,7 @@ import numpy as np
 import pandas as pd
 
 from . import config as cfg
-from . import crusher, feed, io, psd as stats, steady
+from . import crusher, feed, psd as stats, steady
 from .simulation import SimulationError
 
 #: the random close packing of the level measurement (polydisperse spheres settle near it)
@@ -217,10 +217,7 @@ def write(conf, out_dir, sim, geo, breaker, feeder, rows, product, window, perio
     ts = pd.DataFrame(rows)
     prod = pd.DataFrame(product, columns=["id", "exit_time_s", "diameter_mm", "mass_kg",
                                           "generation"]).sort_values(["exit_time_s", "id"])
-    b = sim.balls()
-    retained = pd.DataFrame(dict(id=b["ident"], diameter_mm=2e3 * b["radius"], mass_kg=b["mass"],
-                                 generation=b["generation"], x_m=b["x"][:, 0], y_m=b["x"][:, 1],
-                                 z_m=b["x"][:, 2]))
+    retained = crusher.retained_table(sim)
     flow, hold = batches(rows, batch_len)
     t = ts["time_s"].to_numpy()
     edges = t[::batch_len]
@@ -271,17 +268,6 @@ def write(conf, out_dir, sim, geo, breaker, feeder, rows, product, window, perio
                    css_measured_mm=geo.css_measured * 1e3, oss_measured_mm=geo.oss_measured * 1e3)
     psd, _ = stats.product_statistics(win["diameter_mm"].to_numpy(), win["mass_kg"].to_numpy(),
                                       feeder.fed_d, feeder.fed_m, conf.output.sieves_mm)
-    io.write_csv(prod, f"{out_dir}/product.csv")
-    io.write_csv(win, f"{out_dir}/window_product.csv")
-    io.write_csv(psd, f"{out_dir}/psd.csv")
-    io.write_csv(ts, f"{out_dir}/timeseries.csv")
-    io.write_csv(bt, f"{out_dir}/batches.csv")
-    io.write_csv(retained, f"{out_dir}/retained.csv")
-    io.write_csv(pd.DataFrame([summary]), f"{out_dir}/summary.csv")
-    io.write_csv(pd.DataFrame(breaker.events if breaker else [], columns=crusher.EVENT_COLUMNS),
-                 f"{out_dir}/events.csv")
-    io.write_yaml(cfg.to_dict(conf), f"{out_dir}/config_resolved.yaml",
-                  header="resolved configuration of this run (rerun with taichi-crusher run)")
-    if failure is not None:
-        raise failure
-    return summary
+    return crusher.finish(conf, out_dir, dict(product=prod, window_product=win, psd=psd,
+                                              timeseries=ts, batches=bt, retained=retained),
+                          summary, breaker, failure)

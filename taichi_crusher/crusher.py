@@ -70,13 +70,15 @@ def build(conf: cfg.CrusherConfig):
     lo, hi, exit_radius = machine.domain(geo, d_max)
     wall_list = machine.machine_walls(geo, motion, w_ecc, w_spin, c,
                                       conf.feed.d_max_mm * 1e-3, bottom=lo[2])
+    # a batch without breakage holds exactly its feed; fragments multiply the ball count
+    # and a choke feed keeps arriving, and growing past the capacity recompiles the
+    # kernels (seconds), so those start with room for a few generations
+    fixed_count = place_feed and not bc.enabled
     sim = Simulation(
         domain=(lo, hi), walls=wall_list, max_radius=d_max / 2,
         material=conf.material.model(), contact=c.model(), dt=n.dt, dt_safety=n.dt_safety,
         skin_ratio=n.skin_ratio, kernel_mode=n.kernel_mode,
-        # fragments multiply the ball count; growing past the capacity recompiles the
-        # kernels (seconds), so start with room for a few generations
-        capacity=max(8 * conf.feed.n, 4096) if bc.enabled or not place_feed else conf.feed.n,
+        capacity=conf.feed.n if fixed_count else max(8 * conf.feed.n, 4096),
         **bc.engine_switches())
     breaker = bc.breaker()
     if place_feed:
@@ -215,10 +217,7 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
         snaps.take(sim, force=True)       # the final state
     if meter:
         meter.close(stop)
-    b = sim.balls()
-    retained = pd.DataFrame(dict(id=b["ident"], diameter_mm=2e3 * b["radius"], mass_kg=b["mass"],
-                                 generation=b["generation"], x_m=b["x"][:, 0], y_m=b["x"][:, 1],
-                                 z_m=b["x"][:, 2]))
+    retained = retained_table(sim)
     prod = pd.DataFrame(product, columns=["id", "exit_time_s", "diameter_mm",
                                           "contact_diameter_mm", "mass_kg", "generation"])
     prod = prod.sort_values(["exit_time_s", "id"])
@@ -251,10 +250,24 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False):
         steps=sim.steps, dt_s=sim.dt, wall_time_s=wallclock.time() - started,
         cpu_time_s=wallclock.process_time() - cpu_started,
         css_measured_mm=geo.css_measured * 1e3, oss_measured_mm=geo.oss_measured * 1e3)
-    io.write_csv(prod, f"{out_dir}/product.csv")
-    io.write_csv(psd, f"{out_dir}/psd.csv")
-    io.write_csv(ts, f"{out_dir}/timeseries.csv")
-    io.write_csv(retained, f"{out_dir}/retained.csv")
+    return finish(conf, out_dir, dict(product=prod, psd=psd, timeseries=ts, retained=retained),
+                  summary, breaker, failure)
+
+
+def retained_table(sim):
+    """The balls still in the machine: id, diameter, mass, generation, position."""
+    b = sim.balls()
+    return pd.DataFrame(dict(id=b["ident"], diameter_mm=2e3 * b["radius"], mass_kg=b["mass"],
+                             generation=b["generation"], x_m=b["x"][:, 0], y_m=b["x"][:, 1],
+                             z_m=b["x"][:, 2]))
+
+
+def finish(conf, out_dir, tables, summary, breaker, failure):
+    """Write a run's tables (name -> DataFrame, each to name.csv), its summary, its
+    breakage events and its resolved configuration into out_dir; then re-raise the
+    failure that stopped the run, if any (the tables keep what it made up to there)."""
+    for name, table in tables.items():
+        io.write_csv(table, f"{out_dir}/{name}.csv")
     io.write_csv(pd.DataFrame([summary]), f"{out_dir}/summary.csv")
     io.write_csv(pd.DataFrame(breaker.events if breaker else [], columns=EVENT_COLUMNS),
                  f"{out_dir}/events.csv")

@@ -42,6 +42,13 @@ def place_in_box(diameters, lo, hi, rng, gap=0.0, max_tries=2000):
 
 def place_in_cylinder(diameters, centre, radius, z0, z1, rng, gap=0.0, max_tries=2000):
     """Centres inside the vertical cylinder (axis through ``centre`` xy, z0..z1)."""
+    return _place(diameters, _cylinder_draw(centre, radius, z0, z1, rng), rng, gap, max_tries,
+                  f"cylinder r={radius} z={z0}..{z1}")
+
+
+def _cylinder_draw(centre, radius, z0, z1, rng):
+    """draw(r, k): k centres of balls of radius r uniform in the part of the vertical
+    cylinder (axis through ``centre`` xy, z0..z1) that holds them whole."""
     cx, cy = float(centre[0]), float(centre[1])
 
     def draw(r, k):
@@ -49,7 +56,7 @@ def place_in_cylinder(diameters, centre, radius, z0, z1, rng, gap=0.0, max_tries
         phi = rng.uniform(0, 2 * np.pi, k)
         return np.column_stack([cx + rr * np.cos(phi), cy + rr * np.sin(phi),
                                 rng.uniform(z0 + r, z1 - r, k)])
-    return _place(diameters, draw, rng, gap, max_tries, f"cylinder r={radius} z={z0}..{z1}")
+    return draw
 
 
 def _place(diameters, draw, rng, gap, max_tries, what, obstacles=None, partial=False):
@@ -116,14 +123,8 @@ def top_up(diameters, centre, radius, z0, z1, others, rng, gap):
     """Centres for new feed balls in the cylinder (axis through ``centre`` xy, radius,
     z0..z1), clear of the balls already there (``others``: centres, radii) by gap;
     returns (centres, placed mask): balls without room are left for the next top-up."""
-    cx, cy = float(centre[0]), float(centre[1])
-
-    def draw(r, k):
-        rr = (radius - r) * np.sqrt(rng.uniform(0, 1, k))
-        phi = rng.uniform(0, 2 * np.pi, k)
-        return np.column_stack([cx + rr * np.cos(phi), cy + rr * np.sin(phi),
-                                rng.uniform(z0 + r, z1 - r, k)])
-    return _place(diameters, draw, rng, gap, 200, "feed bin", obstacles=others, partial=True)
+    return _place(diameters, _cylinder_draw(centre, radius, z0, z1, rng), rng, gap, 200,
+                  "feed bin", obstacles=others, partial=True)
 
 
 def crusher_feed(n, d_min, d_max, seed, geo):

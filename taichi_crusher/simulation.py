@@ -185,6 +185,7 @@ class Simulation:
         if total > self.engine.capacity:
             self._grow(capacity=max(total, 2 * self.engine.capacity))
         self.engine.p.from_numpy(merged)
+        self.engine.empty_rows(total - k, total)
         self.engine.n_alloc[None] = total
         self._primed = False
         return np.arange(total - k, total)
@@ -370,8 +371,8 @@ class Simulation:
     def fresh_contacts(self, birth):
         """(largest overlap / radius, overlap energy (J) at their real stiffness
         4 R E) of the contacts of the fragments born at time ``birth``."""
-        worst, energy = self.engine.fresh_contacts(float(birth), self.material.youngs_modulus)
-        return float(worst), float(energy)
+        c = self.engine.fresh_contacts(float(birth), self.material.youngs_modulus)
+        return float(c.worst_overlap), float(c.energy)
 
     @contextlib.contextmanager
     def paused(self, local_damping):
@@ -423,8 +424,8 @@ class Simulation:
         """(origin (3,), frame (3, 3): columns are the wall's axes in the world,
         velocity (3,) of the wall's material point at ``point``) at ``time``."""
         s = self.engine.wall_kinematics(self.wall_index(name), float(time),
-                                        list(map(float, point))).to_numpy()
-        return s[:3], s[3:12].reshape(3, 3), s[12:15]
+                                        list(map(float, point)))
+        return s.origin.to_numpy(), s.frame.to_numpy(), s.velocity.to_numpy()
 
     def wall_specs(self):
         """The wall specs of the scene, in index order."""
@@ -558,8 +559,6 @@ class Simulation:
 
     def energy(self):
         """Dict of energies (J): kinetic, rotational, gravity, strain_pairs, strain_walls, total."""
-        vals = self.engine.energies().to_numpy()
-        names = ("kinetic", "rotational", "gravity", "strain_pairs", "strain_walls")
-        out = dict(zip(names, map(float, vals)))
-        out["total"] = float(np.sum(vals))
+        out = {name: float(v) for name, v in self.engine.energies().to_dict().items()}
+        out["total"] = float(np.sum(list(out.values())))
         return out

@@ -135,6 +135,16 @@ def box(lo, hi, **kw):
     return walls
 
 
+def _records():
+    """Per-wall records the kernels read by name: (gyration, profile bounds). Made
+    when a WallSet is, not at import: a struct type fixes ``float`` to the default
+    precision of the moment, and the runtime's (runtime.init) comes later."""
+    gyration = ti.types.struct(h=float, gamma=float, w_ecc=float, w_spin=float, phase=float,
+                               t_start=float)
+    bounds = ti.types.struct(zeta_lo=float, zeta_hi=float, rho_lo=float, rho_hi=float)
+    return gyration, bounds
+
+
 @ti.data_oriented
 class WallSet:
     """Taichi fields for a fixed list of walls (deleting one clears its active flag)."""
@@ -155,11 +165,12 @@ class WallSet:
         self.frame0 = ti.Matrix.field(3, 3, float, nw)
         self.velocity = ti.Vector.field(3, float, nw)
         self.pivot = ti.Vector.field(3, float, nw)
-        self.gyration = ti.Vector.field(6, float, nw)   # h, gamma, w_ecc, w_spin, phase, t_start
+        self._gyration_t, self._bounds_t = _records()
+        self.gyration = self._gyration_t.field(shape=nw)
         self.side = ti.field(ti.i32, nw)                # revolution: 0 two-sided, +-1 one-sided
         self.seg_lo = ti.field(ti.i32, nw)
         self.seg_hi = ti.field(ti.i32, nw)
-        self.bounds = ti.Vector.field(4, float, nw)     # zeta min, zeta max, rho min, rho max
+        self.bounds = self._bounds_t.field(shape=nw)   # of the profile, wall frame
         self.seg_a = ti.Vector.field(2, float, ns)
         self.seg_b = ti.Vector.field(2, float, ns)
         self.force = ti.Vector.field(3, float, nw)      # force of the balls on the wall (N)
@@ -195,7 +206,7 @@ class WallSet:
                 frame = frame_from_axis(w.normal)
                 origin = np.asarray(w.point, float)
                 lo = hi = len(segments)
-                bounds = (0.0, 0.0, 0.0, 0.0)
+                bounds = dict(zeta_lo=0.0, zeta_hi=0.0, rho_lo=0.0, rho_hi=0.0)
                 kind = PLANE
                 side = 1
             elif isinstance(w, Revolution):
@@ -209,7 +220,8 @@ class WallSet:
                 lo = len(segments)
                 segments.extend((prof[k], prof[k + 1]) for k in range(len(prof) - 1))
                 hi = len(segments)
-                bounds = (prof[:, 1].min(), prof[:, 1].max(), prof[:, 0].min(), prof[:, 0].max())
+                bounds = dict(zeta_lo=prof[:, 1].min(), zeta_hi=prof[:, 1].max(),
+                              rho_lo=prof[:, 0].min(), rho_hi=prof[:, 0].max())
                 kind = REVOLUTION
                 side = int(w.side)
                 if side not in (-1, 0, 1):
@@ -219,14 +231,14 @@ class WallSet:
             vel = np.asarray(w.velocity, float)
             motion = TRANSLATE if np.any(vel != 0) else STATIC
             gyr = getattr(w, "gyration", None)
-            pivot, gparams = np.zeros(3), np.zeros(6)
+            pivot = np.zeros(3)
+            gparams = dict(h=0.0, gamma=0.0, w_ecc=0.0, w_spin=0.0, phase=0.0, t_start=0.0)
             if gyr is not None:
                 if motion == TRANSLATE:
                     raise ValueError(f"wall {w.name}: give velocity or gyration, not both")
                 motion = GYRATE
                 pivot = np.asarray(gyr.pivot, float)
-                gparams = np.array([gyr.h, gyr.gamma, gyr.w_ecc, gyr.w_spin, gyr.phase,
-                                    gyr.t_start], float)
+                gparams = {name: float(getattr(gyr, name)) for name in gparams}
             rows.append(dict(kind=kind, origin=origin, frame=frame, lo=lo, hi=hi, bounds=bounds,
                              vel=vel, motion=motion, side=side, pivot=pivot, gyration=gparams,
                              kn=w.kn, ks=w.kn if w.ks is None else w.ks, mu=w.friction))
@@ -249,11 +261,11 @@ class WallSet:
             self.frame0[k] = r["frame"].tolist()
             self.velocity[k] = r["vel"].tolist()
             self.pivot[k] = r["pivot"].tolist()
-            self.gyration[k] = r["gyration"].tolist()
+            self.gyration[k] = self._gyration_t(**r["gyration"])
             self.side[k] = r["side"]
             self.seg_lo[k] = r["lo"]
             self.seg_hi[k] = r["hi"]
-            self.bounds[k] = list(r["bounds"])
+            self.bounds[k] = self._bounds_t(**{n: float(v) for n, v in r["bounds"].items()})
             self.force[k] = [0.0, 0.0, 0.0]
             self.torque[k] = [0.0, 0.0, 0.0]
             self.power[k] = 0.0
@@ -272,18 +284,16 @@ class WallSet:
 
     def set_gyration(self, k, w_ecc=None, w_spin=None, t_start=None):
         """Change a gyrating wall's speeds (rad/s) or start time (s) between runs."""
-        g = self.gyration[k].to_numpy()
-        for idx, value in ((2, w_ecc), (3, w_spin), (5, t_start)):
+        for member, value in (("w_ecc", w_ecc), ("w_spin", w_spin), ("t_start", t_start)):
             if value is not None:
-                g[idx] = value
-        self.gyration[k] = g.tolist()
+                getattr(self.gyration, member)[k] = float(value)
         self.pose_valid[None] = 0
 
     @ti.func
     def _gyration_angles(self, k, time):
         g = self.gyration[k]
-        tau = ti.max(time - g[5], 0.0)
-        return g[2] * tau + g[4], g[3] * tau, g[1]
+        tau = ti.max(time - g.t_start, 0.0)
+        return g.w_ecc * tau + g.phase, g.w_spin * tau, g.gamma
 
     @ti.func
     def cache_poses(self, t):
@@ -330,7 +340,7 @@ class WallSet:
             rz_psi = ti.Matrix([[cp, -sp, 0.0], [sp, cp, 0.0], [0.0, 0.0, 1.0]])
             frame = rz_phi @ ry @ rz_psi
             axis = ti.Vector([frame[0, 2], frame[1, 2], frame[2, 2]])
-            origin = self.pivot[k] - self.gyration[k][0] * axis
+            origin = self.pivot[k] - self.gyration[k].h * axis
         return origin, frame
 
     @ti.func
@@ -352,10 +362,10 @@ class WallSet:
             v = self.velocity[k]
         elif self.motion[k] == GYRATE:
             g = self.gyration[k]
-            if time > g[5]:
+            if time > g.t_start:
                 origin, frame = self.pose(k, time)
                 axis = ti.Vector([frame[0, 2], frame[1, 2], frame[2, 2]])
-                omega = ti.Vector([0.0, 0.0, g[2]]) + g[3] * axis
+                omega = ti.Vector([0.0, 0.0, g.w_ecc]) + g.w_spin * axis
                 v = omega.cross(point - self.pivot[k])
         return v
 
@@ -391,8 +401,8 @@ class WallSet:
             if side != 0:
                 reach = 3.0 * r          # also find centres up to 2 r behind the surface
             bd = self.bounds[k]
-            if zeta > bd[0] - reach and zeta < bd[1] + reach and rho > bd[2] - reach \
-                    and rho < bd[3] + reach:
+            if zeta > bd.zeta_lo - reach and zeta < bd.zeta_hi + reach \
+                    and rho > bd.rho_lo - reach and rho < bd.rho_hi + reach:
                 best2 = reach * reach
                 best = ti.Vector([0.0, 0.0])
                 best_s = -1

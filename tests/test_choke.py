@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from taichi_crusher import choke, config as cfg, crusher, feed, psd as stats
-from taichi_crusher.simulation import Material, Simulation
+from taichi_crusher.simulation import Material, Simulation, SimulationError
 
 
 def test_a_feed_psd_table_is_drawn_by_mass():
@@ -50,6 +50,47 @@ def test_compact_frees_the_slots_of_exited_balls_and_keeps_the_rest():
     sim.add_balls([[0.0, 0.05, 0.05]], 0.004)           # new balls take the freed slots
     sim.run(duration=0.01)
     assert sim.n == len(before["x"]) + 1
+
+
+def test_compacting_after_a_top_up_keeps_a_consistent_pair_list():
+    """Top-ups add balls between list builds, and compaction shrinks the slot count,
+    so an older build in the other list buffer covered more slots than the current
+    one. The rows of the new slots hold no pairs, the list stays sorted by row and
+    within the slots, and compaction after a top-up goes through (it once stopped a
+    choke-fed run: the stale rows read as negative pair counts)."""
+    sim = Simulation(domain=([-0.1] * 3, [0.1] * 3), max_radius=0.005,
+                     material=Material(youngs_modulus=1e8), kernel_mode="serial")
+
+    def row(z, k):                  # k balls touching along x at height z (pairs)
+        return np.column_stack([(np.arange(k) - (k - 1) / 2) * 0.008, np.zeros(k),
+                                np.full(k, z)])
+    sim.add_balls(np.vstack([row(-0.027, 12), row(0.05, 6)]), 0.004)
+    sim.set_exit(-0.03, 1.0)
+    sim.run(duration=0.03)                        # the low row leaves
+    assert sim.compact() == 12
+    for k, z in ((1, 0.0), (1, 0.02), (2, -0.01)):
+        sim.run(steps=k)                          # a list over the slots of the moment
+        n0 = sim.n
+        sim.add_balls(row(z, 12), 0.004)          # a top-up ...
+        pairs = sim.engine.pairs()
+        assert np.all(pairs < n0)                 # ... whose balls have no pairs yet
+        sim.compact()                             # ... then a compaction
+        pairs = sim.engine.pairs()
+        assert np.all(np.diff(pairs[:, 0]) >= 0) and np.all(pairs < sim.n)
+    sim.run(steps=10)
+    assert sim.n == 42 and len(sim.engine.pairs()) > 0
+
+
+def test_a_ball_below_the_exit_plane_outside_the_opening_stops_the_run():
+    """The exit plane lets out only what falls within its radius: a ball that drops
+    through the plane farther out has left the machine somewhere else (a leak in
+    the walls), an error naming it, not product."""
+    sim = Simulation(domain=([-0.1] * 3, [0.1] * 3), max_radius=0.005,
+                     material=Material(youngs_modulus=1e8), kernel_mode="serial")
+    sim.add_balls([[0.0, 0.0, 0.0], [0.06, 0.0, 0.0]], 0.004)
+    sim.set_exit(-0.03, 0.03)
+    with pytest.raises(SimulationError, match="outside the discharge opening"):
+        sim.run(duration=0.2)
 
 
 def small_choke(tmp_path, **extra):

@@ -31,19 +31,18 @@ def test_mantle_surface_velocity_is_the_derivative_of_its_motion(spin):
     k = sim.wall_index("mantle")
     sim.engine.walls.set_gyration(k, t_start=0.0)
     w_ecc = 300 * crusher.RPM
-    w_spin = float(sim.engine.walls.gyration[k][3])
+    w_spin = float(sim.engine.walls.gyration[k].w_spin)
     body = np.array([0.12, 0.05, 0.04])
 
     def point(t):
-        s = sim.engine.wall_kinematics(k, t, [0.0, 0.0, 0.0]).to_numpy()
-        return s[:3] + s[3:12].reshape(3, 3) @ body, s
+        origin, frame, _ = sim.wall_pose("mantle", t)
+        return origin + frame @ body, frame
 
     for t in (0.0123, 0.05, 0.1777):
         h = 1e-6
-        x, s = point(t)
-        np.testing.assert_allclose(s[3:12].reshape(3, 3), geo.mantle_frame(t, w_ecc, w_spin),
-                                   atol=1e-12)
-        v = sim.engine.wall_kinematics(k, t, x).to_numpy()[12:]
+        x, frame = point(t)
+        np.testing.assert_allclose(frame, geo.mantle_frame(t, w_ecc, w_spin), atol=1e-12)
+        v = sim.wall_pose("mantle", t, x)[2]
         fd = (point(t + h)[0] - point(t - h)[0]) / (2 * h)
         assert np.linalg.norm(v - fd) <= 1e-6 * np.linalg.norm(fd)
         np.testing.assert_allclose(v, geo.mantle_point_velocity(x, t, w_ecc, w_spin), rtol=1e-9)
@@ -59,14 +58,14 @@ def test_cached_mantle_pose_is_the_pose_and_follows_a_speed_change():
     k = sim.wall_index("mantle")
     w = sim.engine.walls
     w.set_gyration(k, t_start=0.0)
-    w_spin = float(w.gyration[k][3])
+    w_spin = float(w.gyration[k].w_spin)
     sim.run(steps=500)                       # the last force pass cached the pose at sim.time
     t = sim.time
     assert w.pose_valid[None] == 1 and w.pose_time[None] == t
-    frame = sim.engine.wall_kinematics(k, t, [0.0, 0.0, 0.0]).to_numpy()[3:12].reshape(3, 3)
+    frame = sim.wall_pose("mantle", t)[1]
     np.testing.assert_allclose(frame, geo.mantle_frame(t, 300 * crusher.RPM, w_spin), atol=1e-12)
     w.set_gyration(k, w_ecc=600 * crusher.RPM)
-    frame = sim.engine.wall_kinematics(k, t, [0.0, 0.0, 0.0]).to_numpy()[3:12].reshape(3, 3)
+    frame = sim.wall_pose("mantle", t)[1]
     np.testing.assert_allclose(frame, geo.mantle_frame(t, 600 * crusher.RPM, w_spin), atol=1e-12)
 
 
@@ -200,8 +199,7 @@ def test_crusher_walls_push_balls_into_the_chamber(name, depth):
     conf = crusher_config(feed={"n": 3, "d_min_mm": 6, "d_max_mm": 8})
     sim, geo, _, _ = crusher.build(conf)
     k = sim.wall_index(name)
-    s = sim.engine.wall_kinematics(k, 0.0, [0.0, 0.0, 0.0]).to_numpy()
-    origin, frame = s[:3], s[3:12].reshape(3, 3)
+    origin, frame, _ = sim.wall_pose(name, 0.0)
     prof = np.array(sim.engine.walls.specs[k].profile)
     seg = 1                      # mantle: the frustum; concave: the lower parallel zone
     a, b = prof[seg], prof[seg + 1]

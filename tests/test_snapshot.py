@@ -64,12 +64,11 @@ def test_snapshot_fields_and_mantle_pose_are_the_engines(tmp_path):
     np.testing.assert_allclose(balls.point_data["spin_rad_s"], b["w"], rtol=0, atol=0)
     assert np.linalg.norm(b["v"]) > 0
 
-    w_spin = float(sim.engine.walls.gyration[k][3])
+    w_spin = float(sim.engine.walls.gyration[k].w_spin)
     poses = []
     for frame_no, time in ((0, 0.0), (1, t)):
         mesh = meshio.read(tmp_path / "snapshots" / f"mantle_{frame_no:04d}.vtu")
-        s = sim.engine.wall_kinematics(k, time, [0.0, 0.0, 0.0]).to_numpy()
-        origin, frame = s[:3], s[3:12].reshape(3, 3)
+        origin, frame, _ = sim.wall_pose("mantle", time)
         np.testing.assert_allclose(frame, geo.mantle_frame(time, 300 * crusher.RPM, w_spin),
                                    atol=1e-12)
         c, a = geo.mantle_pose(time, 300 * crusher.RPM)

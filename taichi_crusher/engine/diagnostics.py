@@ -7,6 +7,14 @@ import taichi as ti
 
 from ..contact import series
 
+# what the host reads back from the kernels below, by name
+ENERGIES = ti.types.struct(kinetic=ti.f64, rotational=ti.f64, gravity=ti.f64,
+                           strain_pairs=ti.f64, strain_walls=ti.f64)
+WALL_KINEMATICS = ti.types.struct(origin=ti.types.vector(3, ti.f64),
+                                  frame=ti.types.matrix(3, 3, ti.f64),
+                                  velocity=ti.types.vector(3, ti.f64))
+FRESH_CONTACTS = ti.types.struct(worst_overlap=ti.f64, energy=ti.f64)
+
 
 class Diagnostics:
     @ti.func
@@ -63,8 +71,8 @@ class Diagnostics:
         return free
 
     @ti.kernel
-    def energies(self) -> ti.types.vector(5, ti.f64):
-        """(translational KE, rotational KE, gravity PE, pair strain, wall strain) in J.
+    def energies(self) -> ENERGIES:
+        """Translational (kinetic) and rotational KE, gravity PE, pair and wall strain (J).
 
         Strain energy of a linear contact: K_n delta^2 / 2 + |F_s|^2 / (2 K_s).
         Gravity PE is -m g . x (zero at the origin).
@@ -99,24 +107,23 @@ class Diagnostics:
                             kn = series(self.p.kn_wall[i], self.walls.kn[k])
                             ks = series(self.p.ks_wall[i], self.walls.ks[k])
                             ew += 0.5 * kn * (ri - dist) ** 2 + 0.5 * self.wall_fs[i, k].norm_sqr() / ks
-        return ti.Vector([ek, er, eg, ep, ew])
+        return ENERGIES(kinetic=ek, rotational=er, gravity=eg, strain_pairs=ep, strain_walls=ew)
 
     @ti.kernel
     def wall_kinematics(self, k: ti.i32, time: float, point: ti.types.vector(3, ti.f64)) \
-            -> ti.types.vector(15, ti.f64):
-        """(origin, frame row-major, velocity of the material point at ``point``) of wall k."""
+            -> WALL_KINEMATICS:
+        """Origin, frame (columns: the wall's axes in the world) and velocity of the
+        material point at ``point`` of wall k at ``time``."""
         origin, frame = self.walls.pose(k, time)
         v = self.walls.point_velocity(k, point, time)
-        return ti.Vector([origin[0], origin[1], origin[2],
-                          frame[0, 0], frame[0, 1], frame[0, 2], frame[1, 0], frame[1, 1],
-                          frame[1, 2], frame[2, 0], frame[2, 1], frame[2, 2], v[0], v[1], v[2]])
+        return WALL_KINEMATICS(origin=origin, frame=frame, velocity=v)
 
     @ti.func
     def is_fresh(self, i, birth):
         return self.p.generation[i] > 0 and self.p.birth_time[i] == birth
 
     @ti.kernel
-    def fresh_contacts(self, birth: float, youngs: float) -> ti.types.vector(2, ti.f64):
+    def fresh_contacts(self, birth: float, youngs: float) -> FRESH_CONTACTS:
         """(largest overlap / smaller radius, normal strain energy (J)) of the
         contacts, with balls and walls, of the fragments born at time ``birth``
         (generation > 0, birth_time == birth), the energy at their real stiffness
@@ -154,7 +161,7 @@ class Diagnostics:
                                 delta = self.pass_radius(i) - dist
                                 ti.atomic_max(worst, delta / self.p.radius[i])
                                 energy += 0.5 * series(ki, self.walls.kn[k]) * delta * delta
-        return ti.Vector([worst, energy])
+        return FRESH_CONTACTS(worst_overlap=worst, energy=energy)
 
     @ti.kernel
     def strain_energy_of(self, i: ti.i32) -> float:

@@ -92,7 +92,9 @@ class Host:
 
         Ball data, wall contact history and the pair list (with its shear
         history, re-oriented where a pair's lower slot changes) move with the
-        balls; the list is rebuilt at the next step. Idents do not change.
+        balls; pairs with a ball that has left (inactive) are dropped, so a slot
+        freed by Simulation.compact starts without history. The list is rebuilt
+        at the next step. Idents do not change.
         """
         n = int(self.n_alloc[None])
         order = np.asarray(order, np.int64)
@@ -110,9 +112,12 @@ class Host:
         cur = int(self.parity[None])
         start = self.row_start.to_numpy()[cur, : n + 1]
         npairs = int(start[-1])
-        rows = new_of[np.repeat(np.arange(n), np.diff(start))]
-        cols = new_of[self.nb_j.to_numpy()[cur, :npairs]]
-        fs = self.nb_fs.to_numpy()[cur, :npairs]
+        rows = np.repeat(np.arange(n), np.diff(start))
+        cols = self.nb_j.to_numpy()[cur, :npairs]
+        live = (data["active"][rows] == 1) & (data["active"][cols] == 1)
+        rows, cols = new_of[rows[live]], new_of[cols[live]]
+        fs = self.nb_fs.to_numpy()[cur, :npairs][live]
+        npairs = len(rows)
         flip = rows > cols                      # the history is stored as the force on the row ball
         rows, cols = np.where(flip, cols, rows), np.where(flip, rows, cols)
         fs = np.where(flip[:, None], -fs, fs)
@@ -129,6 +134,16 @@ class Host:
         self.nb_j.from_numpy(nbj)
         self.nb_fs.from_numpy(nbf)
         self.need_rebuild[None] = 1
+
+    def empty_rows(self, lo, hi):
+        """Slots lo..hi-1 are new since the pair list was built: their rows of the
+        current list hold no pairs (the next rebuild finds no history for them;
+        without this a row beyond the last build's ball count would read what an
+        older build, with more balls, left there)."""
+        cur = int(self.parity[None])
+        rs = self.row_start.to_numpy()
+        rs[cur, lo + 1: hi + 1] = rs[cur, lo]
+        self.row_start.from_numpy(rs)
 
     def copy_from(self, other):
         """Copy balls, scalars, wall state and contact history from ``other``."""

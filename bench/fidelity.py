@@ -43,7 +43,10 @@ FINDINGS = {
     "css": ("geometry.css_mm", 12, 18, "larger CSS, coarser product, fewer events"),
     "speed": ("motion.speed_rpm", 200, 350, "faster, finer product"),
     "split": ("breakage.split", "triple", "equal", "equal split, coarser (no fines)"),
-    "sigma0": ("breakage.sigma0_ref_mpa", 0.8, 80, "stronger rock, coarser, fewer events"),
+    # sigma0 from the sweep's 10 MPa, not its 0.8: at the paper's fidelity one seed at
+    # 0.8 MPa ran 87 CPU-minutes without finishing (session of 2026-12-15), more than a
+    # whole finding costs; 0.8 MPa stays in the 5-seed sweep (configs/sweeps/sigma0.yaml)
+    "sigma0": ("breakage.sigma0_ref_mpa", 10, 80, "stronger rock, coarser, fewer events"),
     "b": ("breakage.size_exponent_b", -0.5, -1.7, "larger |b|, less breakage (Fig. 19)"),
     "m": ("breakage.weibull_modulus", 2.65, 5.0, "larger m, (weakly) less breakage"),
 }
@@ -286,6 +289,11 @@ at commit {this_commit()} ({time.time() - started:.0f} s wall for this call; mac
 {package_note(args.runs_commit)}{' The case sets were run before by the same command without --compare-only, one (preset, finding, --settings) per call, two calls side by side (each case serial on one core).' if args.compare_only else ''}
 Base: configs/paper.yaml (E = 70 GPa, dt safety 0.2, default relaxation); presets:
 {'; '.join(f"{k}: {v or 'none'}" for k, v in PRESETS.items() if k in args.presets)}.
+
+Settings: {'; '.join(f"{f} {k} {lo} -> {hi}" for f, (k, lo, hi, _) in FINDINGS.items())}.
+sigma0 runs from 10 MPa, not from the sweep's 0.8: one seed at 0.8 MPa and the paper's
+fidelity ran 87 CPU-minutes unfinished, more than a whole finding costs here; the 0.8 MPa
+setting is in the 5-seed sweep (configs/sweeps/sigma0.yaml).
 
 Effect = mean at the second setting - mean at the first, over finished seeds; scatter =
 seed range at the first + seed range at the second (blank where a setting has one

@@ -387,6 +387,7 @@ def test_relaxed_fragments_do_not_explode_and_none_does():
     assert ke <= left + 1e-12 * released
 
 
+@pytest.mark.slow
 def test_a_thousand_breakage_events_conserve_mass_exactly():
     """A bed of 300 balls crushed by a platen (taichi_crusher.bed, relaxation
     'grow') until >= 1,000 breakage events: the total mass stays equal to the
@@ -400,7 +401,7 @@ def test_a_thousand_breakage_events_conserve_mass_exactly():
     assert r["first_step_breaks"] == 0
 
 
-@pytest.mark.slow
+@pytest.mark.stress
 def test_bed_grows_past_fifty_thousand_balls():
     """Stress scene: a 12,000-ball bed crushed until it holds over 50,000 balls
     (capacity growth, pair-list growth, dt following the smallest fragment), mass
@@ -411,6 +412,7 @@ def test_bed_grows_past_fifty_thousand_balls():
     assert abs(r["mass_error"]) <= 1e-12
 
 
+@pytest.mark.slow
 def test_energy_each_relaxation_injects_into_a_packing():
     """bed.relaxation_energy: one ball of a frictionless, undamped packing at rest
     breaks; the scene is conservative, so the change of total energy is what the

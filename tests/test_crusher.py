@@ -122,6 +122,7 @@ def test_flow_through_of_a_feed_finer_than_css(tmp_path):
         assert (tmp_path / name).exists()
 
 
+@pytest.mark.slow
 def test_paper_feed_without_breakage_chokes(tmp_path):
     """Breakage off, the paper's feed (14-28 mm, coarser than the OSS): the run stops
     as a choked chamber, and product + retained mass equals the feed mass exactly."""
@@ -219,7 +220,7 @@ def test_crusher_walls_push_balls_into_the_chamber(name, depth):
     np.testing.assert_allclose(-force, kn * (r + depth * r) * normal, rtol=1e-9, atol=1e-9)
 
 
-@pytest.mark.slow
+@pytest.mark.stress
 def test_weakest_rock_runs_to_completion(tmp_path):
     """The paper's case with sigma0 = 0.8 MPa (its weakest rock; the fast preset
     of configs/fast.yaml, its relaxation) runs to the end without error: massive breakage,

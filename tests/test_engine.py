@@ -104,6 +104,7 @@ def test_energy_conservation_and_convergence():
     assert err / err_half >= 3.0
 
 
+@pytest.mark.slow
 def test_settled_pile_floor_carries_its_weight():
     """2,000 balls settle in a box; once kinetic energy < 1e-6 of the gravity energy
     released, the floor's reaction equals the weight within 0.5 % (statics).
@@ -159,6 +160,7 @@ def test_numpy_round_trip_and_capacity_growth():
     sim.run(steps=50)
 
 
+@pytest.mark.slow
 def test_pair_overflow_growth_is_exact():
     """A tiny pair capacity grows mid-run and gives the bitwise same trajectory."""
     ample = small_scene(pair_capacity=4096)

@@ -16,6 +16,7 @@ import typing
 
 import numpy as np
 import pandas as pd
+import pytest
 import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
@@ -170,6 +171,7 @@ PHYSICAL = st.fixed_dictionaries({
 })
 
 
+@pytest.mark.slow
 @settings(max_examples=6, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(values=PHYSICAL, d_span=st.floats(0, 10))

@@ -114,6 +114,7 @@ def test_killed_sweep_resumes_to_the_same_tables(reference, tmp_path):
     assert_same_tables(reference, out)
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_same_tables(reference, tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     out = str(tmp_path / "dask")

@@ -36,6 +36,7 @@ def by_ident(sim, name):
     return b[name][np.argsort(b["ident"])]
 
 
+@pytest.mark.slow
 def test_threaded_workers_agree_with_serial_and_are_deterministic():
     """Same steps, rebuilds, wall loads and trajectories as the serial kernel to
     round-off over 3,000 steps of a frictional polydisperse gas; bitwise the same
@@ -55,6 +56,7 @@ def test_threaded_workers_agree_with_serial_and_are_deterministic():
     assert abs(a.energy()["total"] - b.energy()["total"]) < 1e-9 * abs(a.energy()["total"])
 
 
+@pytest.mark.slow
 def test_threaded_exits_and_pair_overflow_growth():
     """Balls leave through the open floor at the same steps; a pair capacity that
     overflows mid-run grows and the run goes on to the same state as a roomy one."""
@@ -75,6 +77,7 @@ def test_threaded_exits_and_pair_overflow_growth():
     assert np.max(np.abs(by_ident(a, "x") - by_ident(b, "x"))) < 1e-9
 
 
+@pytest.mark.slow
 def test_threaded_breakage_stops_on_the_same_step():
     """A platen crushing a bed: the first breakage events come on the same steps
     with the same balls in both kernel modes."""
@@ -103,6 +106,7 @@ def test_threaded_breakage_stops_on_the_same_step():
     assert parallel[:3] == serial[:3]
 
 
+@pytest.mark.slow
 def test_task_kernels_agree_with_serial():
     """The parallel-task driver (advance_parallel: the GPU path, here with one
     worker on the CPU) runs the same step: 300 steps of the gas agree with the
@@ -124,6 +128,7 @@ def test_task_kernels_agree_with_serial():
     assert np.allclose(fa, fb, rtol=1e-6, atol=1e-9 * max(1.0, np.abs(fa).max()))
 
 
+@pytest.mark.slow
 def test_a_barrier_that_waits_in_vain_stops_with_a_diagnostic():
     """More workers than CPU threads cannot all run at once: the barrier gives up
     (status STALLED) after its spin limit instead of hanging, and the run stops

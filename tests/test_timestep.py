@@ -33,6 +33,7 @@ def caged_ball(dt=None, dt_safety=0.5):
     return sim
 
 
+@pytest.mark.slow
 def test_the_old_rule_is_unstable_for_a_caged_ball_and_the_new_one_is_not():
     sim = caged_ball()
     b = sim.balls()
@@ -67,7 +68,7 @@ def test_dense_polydisperse_packing_keeps_its_energy(dt_safety):
     energy_bounded(dt_safety, 100_000)
 
 
-@pytest.mark.slow
+@pytest.mark.stress
 @pytest.mark.parametrize("dt_safety", [0.2, 0.5])
 def test_dense_polydisperse_packing_keeps_its_energy_for_a_million_steps(dt_safety):
     energy_bounded(dt_safety, 1_000_000)

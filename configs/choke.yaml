@@ -4,7 +4,7 @@
 # preset's E = 5 GPa and dt 0.5 of the critical step. The run stops once the exit
 # mass flow and the hold-up are steady and 20 more gyrations have been measured
 # (capacity, power, specific energy, hold-up, window PSD), or at 12 s.
-# Not yet measured: its run time (issue 17 asks under 20 minutes on 2 cores).
+# Run time: 500 s serial on the 2-core VM (docs/choke.md, Cost).
 scene: crusher
 geometry: {css_mm: 15}
 motion: {speed_rpm: 300}

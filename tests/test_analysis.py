@@ -100,3 +100,35 @@ def test_a_ball_gripped_at_the_closed_side_reads_as_nipped():
     chord = 2 * np.sin(geo.gamma) * np.linalg.norm(np.array([-rho, 0.0, z]) - geo.pivot)
     assert 0.5e3 * (geo.oss_measured - geo.css_measured) < f["local_stroke_mm"].iloc[0] \
         <= 1e3 * chord * (1 + 1e-9)
+
+
+choke_report = script("choke_report", ("results", "choke_report.py"))
+
+
+def choke_summary(capacity, p80, seeds=(1, 2, 3), spread=0.2):
+    """A sweep's summary.csv: per speed, seeds scattered by +-spread around the means."""
+    import pandas as pd
+    rows = []
+    for speed, cap, p in zip((150, 250, 350, 450), capacity, p80):
+        for k, seed in enumerate(seeds):
+            jitter = spread * (k - 1)
+            rows.append({"motion.speed_rpm": speed, "seed": seed,
+                         "stop_reason": "steady state measured",
+                         **{stat: 1.0 for stat in choke_report.STATS},
+                         "capacity_t_h": cap + jitter, "P80_mm": p + jitter})
+    return choke_report.by_setting(pd.DataFrame(rows), "motion.speed_rpm")
+
+
+def test_choke_report_finds_a_capacity_maximum_only_beyond_the_scatter():
+    t = choke_summary([10.0, 14.0, 12.0, 9.0], [20.0, 19.0, 18.0, 17.0])
+    assert t["steady_seeds"].tolist() == [3, 3, 3, 3]
+    assert t["capacity_t_h_max"][1] - t["capacity_t_h_min"][1] == pytest.approx(0.4)
+    text = choke_report.capacity_shape(t, "motion.speed_rpm")
+    assert "peaks at 250" in text and "interior maximum beyond" in text
+    assert "falls by 3.00" in choke_report.trend(t, "P80_mm", "motion.speed_rpm", "P80")
+    flat = choke_summary([10.0, 10.3, 10.1, 10.0], [20.0, 20.1, 20.0, 19.9])
+    assert "not a resolved maximum" in choke_report.capacity_shape(flat, "motion.speed_rpm")
+    assert "within the seed scatter" in choke_report.trend(flat, "P80_mm", "motion.speed_rpm",
+                                                           "P80")
+    rising = choke_summary([8.0, 9.0, 10.0, 11.0], [20.0, 19.0, 18.0, 17.0])
+    assert "largest at the highest" in choke_report.capacity_shape(rising, "motion.speed_rpm")

@@ -1,0 +1,195 @@
+"""The choke-fed capacity sweeps (issue 17): figure and README from their tables.
+
+Reads DIR/speed/summary.csv and DIR/css/summary.csv (configs/sweeps/choke_speed.yaml
+and choke_css.yaml, made by results/run_choke.sh) and, for the comparison with the
+batch runs, results/speed/summary.csv. Writes DIR/choke.png (capacity and P80
+against speed and CSS: seed means, bars = seed range), DIR/settings.csv (one row
+per setting: mean, min and max over the seeds of each statistic, how many seeds
+reached steady state) and DIR/README.md, whose statements about the shapes
+(a capacity maximum in speed, the product finer with speed and with a smaller
+CSS) are computed from those tables: a change counts only where it exceeds the
+sum of the two settings' seed ranges.
+
+    python results/choke_report.py results/choke
+"""
+import os
+import sys
+
+import numpy as np
+import pandas as pd
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "bench"))
+from relaxation import md  # noqa: E402  (the markdown table writer of the benchmarks)
+
+from taichi_crusher.io import write_csv, write_text  # noqa: E402
+
+STATS = ("capacity_t_h", "capacity_ci_t_h", "P80_mm", "P50_mm", "mantle_power_kw",
+         "specific_energy_kwh_t", "holdup_kg", "events_per_t", "wall_time_s")
+SWEEPS = (("speed", "motion.speed_rpm", "eccentric speed (rpm)"),
+          ("css", "geometry.css_mm", "CSS (mm)"))
+
+
+def by_setting(summary, axis):
+    """Mean, min and max over the seeds of each statistic, per setting; only cases
+    whose stop reason says the steady state was measured count."""
+    steady = summary["stop_reason"].astype(str).eq("steady state measured")
+    rows = []
+    for value, g in summary.groupby(axis):
+        ok = g[steady.loc[g.index]]
+        row = {axis: value, "seeds": len(g), "steady_seeds": len(ok)}
+        for stat in STATS:
+            col = ok[stat] if stat in ok else pd.Series(dtype=float)
+            row[stat] = col.mean()
+            row[f"{stat}_min"] = col.min()
+            row[f"{stat}_max"] = col.max()
+        rows.append(row)
+    return pd.DataFrame(rows).sort_values(axis).reset_index(drop=True)
+
+
+def scatter(t, stat, i, j):
+    """Sum of the seed ranges of settings i and j."""
+    return sum(t[f"{stat}_max"][k] - t[f"{stat}_min"][k] for k in (i, j))
+
+
+def change(t, stat, i, j):
+    """(difference j - i, beyond the summed seed ranges?)"""
+    d = t[stat][j] - t[stat][i]
+    return d, bool(abs(d) > scatter(t, stat, i, j))
+
+
+def capacity_shape(t, axis):
+    """Where the mean capacity peaks and whether it is an interior maximum beyond
+    the scatter (higher than both ends by more than their summed ranges)."""
+    cap = t["capacity_t_h"].to_numpy(float)
+    if np.sum(np.isfinite(cap)) < 2:
+        return "fewer than two settings reached steady state"
+    have = np.flatnonzero(np.isfinite(cap))
+    first, last = int(have[0]), int(have[-1])
+    k = int(np.nanargmax(cap))
+    peak = t[axis][k]
+    if k in (first, last):
+        end = "lowest" if k == first else "highest"
+        return (f"the mean capacity is largest at the {end} setting ({peak:g}): no interior "
+                f"maximum in this range")
+    left, lbeyond = change(t, "capacity_t_h", first, k)
+    right, rbeyond = change(t, "capacity_t_h", last, k)
+    beyond = lbeyond and rbeyond
+    return (f"the mean capacity peaks at {peak:g} ({cap[k]:.1f} t/h), {left:+.1f} t/h above "
+            f"the lowest setting and {right:+.1f} t/h above the highest: "
+            + ("an interior maximum beyond the seed scatter" if beyond else
+               "within the seed scatter of an end, so not a resolved maximum"))
+
+
+def trend(t, stat, axis, what):
+    """Change of a statistic from the lowest to the highest setting that measured it."""
+    have = np.flatnonzero(np.isfinite(t[stat].to_numpy(float)))
+    if len(have) < 2:
+        return f"{what}: fewer than two settings reached steady state"
+    i, j = int(have[0]), int(have[-1])
+    d, beyond = change(t, stat, i, j)
+    lo, hi = t[axis].iloc[i], t[axis].iloc[j]
+    word = "falls" if d < 0 else "rises"
+    return (f"{what} {word} by {abs(d):.2f} from {lo:g} to {hi:g} "
+            + ("(beyond the seed scatter)" if beyond else "(within the seed scatter)"))
+
+
+def trend_with_unit(t, stat, axis, what, unit):
+    text = trend(t, stat, axis, what)
+    return text if "fewer than" in text else text.replace(" from ", f" {unit} from ", 1)
+
+
+def plot(tables, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(2, len(tables), figsize=(5 * len(tables), 7), squeeze=False)
+    for c, (name, axis, label, t) in enumerate(tables):
+        for r, (stat, ylabel) in enumerate((("capacity_t_h", "capacity (t/h)"),
+                                            ("P80_mm", "P80 of the product (mm)"))):
+            ax = axes[r][c]
+            y = t[stat].to_numpy(float)
+            err = np.vstack([y - t[f"{stat}_min"].to_numpy(float),
+                             t[f"{stat}_max"].to_numpy(float) - y])
+            ax.errorbar(t[axis], y, yerr=err, marker="o", capsize=3)
+            ax.set_xlabel(label)
+            ax.set_ylabel(ylabel)
+            ax.grid(alpha=0.3)
+    fig.suptitle("Choke-fed crusher at steady state (mean of the seeds, bars: seed range)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def batch_lines(root):
+    path = os.path.join(root, "speed", "summary.csv")
+    if not os.path.exists(path):
+        return ["(no batch speed sweep in results/speed)"]
+    s = pd.read_csv(path)
+    g = s.groupby("motion.speed_rpm")[["throughput_t_h", "P80_mm"]].mean().reset_index()
+    readme = os.path.join(root, "speed", "README.md")
+    commit = ""
+    if os.path.exists(readme):
+        commit = next((ln.strip() for ln in open(readme) if ln.startswith("Commit:")), "")
+    return ["The batch runs of results/speed (200 balls through an empty chamber; "
+            f"throughput = batch / time the last ball takes; {commit or 'commit unknown'}):", "",
+            md(g, list(g.columns)), ""]
+
+
+def evertsson_lines(found):
+    """Evertsson's cone crusher model against what the sweeps found."""
+    speed, css = found.get("speed"), found.get("css")
+    return ["## Compared with Evertsson's cone crusher model", "",
+            "Evertsson's model (Evertsson 2000; the shapes Quist & Evertsson 2016 compare DEM "
+            "with) predicts, at a fixed CSS, a capacity that first rises with eccentric speed "
+            "(more strokes per second) and then falls (a particle has less time to fall "
+            "between strokes), while the product keeps getting finer with speed (more "
+            "compressions on its way down); and a finer product at a smaller CSS. Here:", "",
+            f"- Capacity against speed: {speed['capacity'] if speed else 'not run'}.",
+            f"- Product against speed: {speed['p80'] if speed else 'not run'}.",
+            f"- Product against CSS: {css['p80'] if css else 'not run'}.",
+            f"- Capacity against CSS: {css['capacity'] if css else 'not run'}.", ""]
+
+
+def main():
+    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(HERE, "choke")
+    tables, lines, found = [], [], {}
+    for name, axis, label in SWEEPS:
+        path = os.path.join(out, name, "summary.csv")
+        if not os.path.exists(path):
+            lines += [f"## Against {label}", "", f"(not run: {path} is missing)", ""]
+            continue
+        t = by_setting(pd.read_csv(path), axis)
+        write_csv(t, os.path.join(out, f"settings_{name}.csv"))
+        tables.append((name, axis, label, t))
+        found[name] = dict(capacity=capacity_shape(t, axis),
+                           p80=trend_with_unit(t, "P80_mm", axis, "P80", "mm"))
+        cols = [axis, "seeds", "steady_seeds"] + [c for c in STATS if c != "capacity_ci_t_h"]
+        lines += [f"## Against {label}", "", md(t, cols), "",
+                  f"- Capacity: {found[name]['capacity']}.",
+                  f"- {found[name]['p80']}.",
+                  f"- {trend_with_unit(t, 'specific_energy_kwh_t', axis, 'Specific energy', 'kWh/t')}.",
+                  ""]
+    if tables:
+        plot(tables, os.path.join(out, "choke.png"))
+    run_md = os.path.join(out, "run.md")
+    head = open(run_md).read().rstrip() + "\n\n" if os.path.exists(run_md) else ""
+    text = "\n".join(
+        ["# Choke-fed capacity sweeps (issue 17)", "",
+         head + "Made by results/run_choke.sh (the sweeps) and "
+         "`python results/choke_report.py " + os.path.relpath(out, os.path.dirname(HERE)) + "` "
+         "(this README, settings_*.csv, choke.png) from the sweeps' summary.csv. Each case "
+         "runs configs/choke.yaml at one setting and seed until the exit flow and hold-up are "
+         "steady, then measures a window of whole gyrations (docs/choke.md); only cases that "
+         "measured their window count in the means (steady_seeds). Ranges over the seeds "
+         "are in settings_*.csv (columns _min, _max); a change counts only beyond the sum of "
+         "the two settings' ranges.", "",
+         "choke.png: capacity and P80 against speed and CSS (seed mean, bars: seed range).", ""]
+        + evertsson_lines(found) + lines + ["## Against the batch runs", ""]
+        + batch_lines(os.path.dirname(out))) + "\n"
+    write_text(text, os.path.join(out, "README.md"))
+    print(text)
+
+
+if __name__ == "__main__":
+    main()

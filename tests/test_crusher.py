@@ -238,6 +238,7 @@ def test_weakest_rock_runs_to_completion(tmp_path):
     assert prod["diameter_mm"].max() < s["oss_measured_mm"] + 0.5     # + elastic overlap
 
 
+@pytest.mark.slow
 def test_fixed_dt_too_large_after_a_breakage_ends_as_a_failed_run(tmp_path, capsys):
     """A fixed numerics.dt stable for the feed (0.3 of the smallest feed ball's
     sqrt(m/k); the limit of a few balls in contact is above 0.4 of it) but not for

@@ -91,6 +91,7 @@ def test_same_seeds_give_identical_tables(reference, tmp_path):
     assert_same_tables(reference, out)
 
 
+@pytest.mark.slow
 def test_killed_sweep_resumes_to_the_same_tables(reference, tmp_path):
     """Kill the sweep process (SIGKILL) once its first case is finished, resume."""
     out = str(tmp_path / "killed")

@@ -145,6 +145,7 @@ def test_a_barrier_that_waits_in_vain_stops_with_a_diagnostic():
     assert int(sim.engine.status[None]) == STALLED
 
 
+@pytest.mark.slow
 def test_sorting_slots_keeps_the_physics():
     """sort_balls() mid-run renumbers slots in cell order; ball data, wall history
     and shear-spring history move with the balls, so the run goes on as an

@@ -1,7 +1,7 @@
 base: ../../configs/paper.yaml
 axes:
   breakage.sigma0_ref_mpa:
-  - 0.8
+  - 10
 seeds:
 - 1
 - 2

@@ -4,7 +4,7 @@ sweep:
   mode: product
   axes:
     breakage.sigma0_ref_mpa:
-    - 0.8
+    - 10
   seeds:
   - 1
   - 2
@@ -14,10 +14,10 @@ sweep:
 cases:
 - case: case_000
   seed: 1
-  breakage.sigma0_ref_mpa: 0.8
+  breakage.sigma0_ref_mpa: 10
 - case: case_001
   seed: 2
-  breakage.sigma0_ref_mpa: 0.8
+  breakage.sigma0_ref_mpa: 10
 - case: case_002
   seed: 3
-  breakage.sigma0_ref_mpa: 0.8
+  breakage.sigma0_ref_mpa: 10

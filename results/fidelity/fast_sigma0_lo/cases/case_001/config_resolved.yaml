@@ -38,7 +38,7 @@ breakage:
   enabled: true
   criterion: q
   split: triple
-  sigma0_ref_mpa: 0.8
+  sigma0_ref_mpa: 10.0
   d0_mm: 28.0
   size_exponent_b: -1.1
   weibull_modulus: 2.65

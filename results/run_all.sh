@@ -6,12 +6,7 @@
 # uncommitted changes to the package or the configs, so that every README names
 # the commit that made it.   JOBS=2 bash results/run_all.sh
 set -e
-here=$(cd "$(dirname "$0")/.." && pwd)
-py=${PYTHON:-$here/.venv/bin/python}
-if [ -n "$(git -C "$here" status --porcelain -- taichi_crusher configs)" ]; then
-  echo "error: commit taichi_crusher/ and configs/ first (the results name the commit)" >&2
-  exit 2
-fi
+. "$(dirname "$0")/committed.sh"
 export JOBS=${JOBS:-2}
 for s in ${SWEEPS:-css speed split sigma0 size_exponent weibull_modulus}; do
   marker=$here/results/$s/sweep_resolved.yaml

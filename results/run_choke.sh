@@ -4,12 +4,7 @@
 # and choke.png (results/choke_report.py). Refuses uncommitted package or config changes.
 #   JOBS=2 bash results/run_choke.sh
 set -e
-here=$(cd "$(dirname "$0")/.." && pwd)
-py=${PYTHON:-$here/.venv/bin/python}
-if [ -n "$(git -C "$here" status --porcelain -- taichi_crusher configs)" ]; then
-  echo "error: commit taichi_crusher/ and configs/ first (the results name the commit)" >&2
-  exit 2
-fi
+. "$(dirname "$0")/committed.sh"
 jobs=${JOBS:-2}
 out=$here/results/choke
 mkdir -p "$out"

@@ -47,15 +47,26 @@ class Step:
         if mode == PRIME:
             dt_inc = 0.0
         kick = mode != PRIME
-        # move (a plain read of the status in the slot loops: it only skips work)
+        # Loops that a phase may skip end at upto(go, hi): empty when skipped, with
+        # no test per ball, and still the kernel's top-level loop, which the
+        # parallel driver runs as a parallel task.
+        # move (a plain read of the status in the loop: it only skips work). The
+        # largest squared displacement since the list build: threaded, a maximum
+        # in a local stored once (a store per ball would bounce the cache line
+        # the workers' entries share); otherwise an atomic maximum in entry 0 (a
+        # parallel task), the other entries zero (a threaded launch filled them).
         if ti.static(threaded):
-            self.disp_part[tid] = 0.0          # own entry: the others may still be read
+            disp = 0.0
+            for i in range(lo, self.upto(mode == STEP, hi)):
+                if self.status[None] == OK and self.p.active[i]:
+                    disp = ti.max(disp, self.move_ball(i, dt))
+            self.disp_part[tid] = disp
         else:
-            for t in range(self.n_workers):    # every entry (a threaded launch filled them)
+            for t in range(self.n_workers):
                 self.disp_part[t] = 0.0
-        for i in range(lo, hi):
-            if mode == STEP and self.status[None] == OK and self.p.active[i]:
-                self.move_ball(i, dt, tid, threaded)
+            for i in range(lo, self.upto(mode == STEP, hi)):
+                if self.status[None] == OK and self.p.active[i]:
+                    ti.atomic_max(self.disp_part[0], self.move_ball(i, dt))
         g = self.sync(g, threaded, True)
         # every worker takes the same decision from the same values (no barrier)
         rebuild, time = self.move_decision(mode)
@@ -66,18 +77,14 @@ class Step:
         if tid == 0 and rebuild and self.ok():
             self.build_grid()
         g = self.sync(g, threaded, rebuild)
-        go = rebuild and self.ok()
-        for i in range(lo, hi):
-            if go:
-                self.count_row(i, new, 1 - new)
+        for i in range(lo, self.upto(rebuild and self.ok(), hi)):
+            self.count_row(i, new, 1 - new)
         g = self.sync(g, threaded, rebuild)
         if tid == 0 and rebuild and self.ok():
             self.sum_row_starts(new, self.n_alloc[None])
         g = self.sync(g, threaded, rebuild)
-        go = rebuild and self.ok()        # not past a pair overflow
-        for i in range(lo, hi):
-            if go:
-                self.fill_row(i, new, 1 - new)
+        for i in range(lo, self.upto(rebuild and self.ok(), hi)):   # not past a pair overflow
+            self.fill_row(i, new, 1 - new)
         g = self.sync(g, threaded, rebuild)
         if tid == 0 and rebuild and self.ok():
             self.flip_list(new)
@@ -117,6 +124,14 @@ class Step:
         return g
 
     @ti.func
+    def upto(self, go, hi):
+        """The end of a slot loop from lo >= 0 that runs only if ``go``: hi, else 0."""
+        end = hi
+        if not go:
+            end = 0
+        return end
+
+    @ti.func
     def ok(self):
         return ti.atomic_or(self.status[None], 0) == OK
 
@@ -142,10 +157,10 @@ class Step:
             self.p.w[i] = self.p.w[i] + h * self.p.t[i] / self.p.inertia[i]
 
     @ti.func
-    def move_ball(self, i, dt, tid, threaded: ti.template()):
+    def move_ball(self, i, dt):
         """Kick and drift active ball i over the step from the current time; check
-        it (domain, speed bound, exit); keep the worker's largest squared
-        displacement since the last list build."""
+        it (domain, speed bound, exit); returns its squared displacement since
+        the last list build."""
         time = self.time[None]
         self.kick(i, 0.5 * dt)
         self.p.x[i] = self.p.x[i] + dt * self.p.v[i]
@@ -176,11 +191,7 @@ class Step:
             else:
                 self.status[None] = ESCAPED
                 self.bad_ball[None] = i
-        d2 = (x - self.p.x_build[i]).norm_sqr()
-        if ti.static(threaded):      # only worker tid writes its entry
-            self.disp_part[tid] = ti.max(self.disp_part[tid], d2)
-        else:
-            ti.atomic_max(self.disp_part[tid], d2)
+        return (x - self.p.x_build[i]).norm_sqr()
 
     @ti.func
     def move_decision(self, mode):

@@ -74,7 +74,50 @@ def folder_name(preset, finding, which):
     return f"{preset}_{finding}_{which}"
 
 
+def base_value(key):
+    """The value of a dotted key in configs/paper.yaml (None where it is not there)."""
+    with open(os.path.join(ROOT, "configs", "paper.yaml")) as fh:
+        node = yaml.safe_load(fh)
+    for part in key.split("."):
+        node = node.get(part) if isinstance(node, dict) else None
+    return node
+
+
+def setting_value(finding, which):
+    _, lo, hi, _ = FINDINGS[finding]
+    return lo if which == "lo" else hi
+
+
+def is_reference(finding, which):
+    """True when the setting is configs/paper.yaml's own value (its reference case)."""
+    base = base_value(FINDINGS[finding][0])
+    value = setting_value(finding, which)
+    if isinstance(value, str) or base is None:
+        return value == base
+    return bool(np.isclose(float(value), float(base)))
+
+
+def canonical(preset, finding, which):
+    """The (finding, setting) whose case set holds this setting's cases. The reference
+    case is the same case for every finding that has it as a setting (split triple and
+    m 2.65): it runs once, under the first such finding the preset runs."""
+    if not is_reference(finding, which):
+        return finding, which
+    for f in FINDINGS:
+        if preset == "paper_freeze" and f not in STRENGTH:
+            continue
+        for w in SETTINGS:
+            if is_reference(f, w):
+                return f, w
+    return finding, which
+
+
+def case_folder(out, preset, finding, which):
+    return os.path.join(out, folder_name(preset, *canonical(preset, finding, which)))
+
+
 def run_case_set(preset, finding, which, seeds, out, jobs):
+    finding, which = canonical(preset, finding, which)
     key, lo, hi, _ = FINDINGS[finding]
     name = folder_name(preset, finding, which)
     path = os.path.join(out, f"{name}.sweep.yaml")
@@ -89,15 +132,15 @@ def run_case_set(preset, finding, which, seeds, out, jobs):
 
 def cases(out, preset, finding, which, finest):
     """One row per case: setting, seed, outcome and the statistics from product.csv."""
-    key = FINDINGS[finding][0]
-    folder = os.path.join(out, folder_name(preset, finding, which))
+    folder = case_folder(out, preset, finding, which)
     s, _ = mechanism.finished_cases(folder)
     rows = []
     for _, r in s.iterrows():
         prod = pd.read_csv(os.path.join(folder, "cases", r["case"], "product.csv"))
         d, m = prod["diameter_mm"].to_numpy(), prod["mass_kg"].to_numpy()
         ok = not str(r["stop_reason"]).startswith("error")
-        rows.append(dict(preset=preset, finding=finding, setting=r[key], seed=r["seed"],
+        rows.append(dict(preset=preset, finding=finding, setting=setting_value(finding, which),
+                         seed=r["seed"],
                          finished=ok, P50_mm=r["P50_mm"], P80_mm=r["P80_mm"],
                          passing_8mm=float(stats.passing(d, m, [8.0])[0]) if len(d) else np.nan,
                          passing_finest=float(stats.passing(d, m, [finest])[0])
@@ -252,8 +295,8 @@ def main():
             run_case_set(preset, finding, which, args.seeds, args.out, args.jobs)
             print(f"{preset} {finding} {which}: done", flush=True)
     done = [(pr, f, w) for pr, f, w in plan
-            if os.path.exists(os.path.join(args.out, folder_name(pr, f, w), "sweep_resolved.yaml"))
-            and len(mechanism.finished_cases(os.path.join(args.out, folder_name(pr, f, w)))[0])]
+            if os.path.exists(os.path.join(case_folder(args.out, pr, f, w), "sweep_resolved.yaml"))
+            and len(mechanism.finished_cases(case_folder(args.out, pr, f, w))[0])]
     if not done:
         print("no finished case set yet")
         return
@@ -263,8 +306,8 @@ def main():
     ver = verdicts(eff)
     lev = levels(table)
     mech_cases, mech_events = [], []
-    for pr, f, w in done:
-        rows, frames = mechanism.folder_rows(os.path.join(args.out, folder_name(pr, f, w)))
+    for folder in dict.fromkeys(case_folder(args.out, pr, f, w) for pr, f, w in done):
+        rows, frames = mechanism.folder_rows(folder)
         mech_cases += rows
         mech_events += frames
     mech = mechanism.by_setting(pd.DataFrame(mech_cases))
@@ -294,6 +337,10 @@ Settings: {'; '.join(f"{f} {k} {lo} -> {hi}" for f, (k, lo, hi, _) in FINDINGS.i
 sigma0 runs from 10 MPa, not from the sweep's 0.8: one seed at 0.8 MPa and the paper's
 fidelity ran 87 CPU-minutes unfinished, more than a whole finding costs here; the 0.8 MPa
 setting is in the 5-seed sweep (configs/sweeps/sigma0.yaml).
+
+A setting equal to configs/paper.yaml's own value is its reference case, the same case for
+every finding that has it ({', '.join(f"{f} {setting_value(f, w)}" for f in FINDINGS for w in SETTINGS if is_reference(f, w))}): it runs once,
+in the folder of the first of them, and every such finding reads it there.
 
 Effect = mean at the second setting - mean at the first, over finished seeds; scatter =
 seed range at the first + seed range at the second (blank where a setting has one

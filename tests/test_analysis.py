@@ -2,6 +2,7 @@
 paper's ranking; bench/mechanism.py's nip classification and compression."""
 import importlib.util
 import os
+import sys
 
 import numpy as np
 import pytest
@@ -18,6 +19,8 @@ def script(name, path):
 
 compare = script("compare", ("results", "compare.py"))
 mechanism = script("mechanism", ("bench", "mechanism.py"))
+sys.path.insert(0, os.path.join(ROOT, "bench"))     # fidelity.py imports its neighbours
+fidelity = script("fidelity", ("bench", "fidelity.py"))
 
 
 def effects(b, sigma0, m, scatter=0.1):
@@ -132,3 +135,18 @@ def test_choke_report_finds_a_capacity_maximum_only_beyond_the_scatter():
                                                            "P80")
     rising = choke_summary([8.0, 9.0, 10.0, 11.0], [20.0, 19.0, 18.0, 17.0])
     assert "largest at the highest" in choke_report.capacity_shape(rising, "motion.speed_rpm")
+
+
+def test_the_paper_reference_case_runs_once_for_every_finding_that_has_it():
+    """split triple and m 2.65 are configs/paper.yaml's own values: one case set (the
+    first finding's) serves both; other settings keep their own; paper_freeze, which
+    runs no split, keeps m's."""
+    assert fidelity.is_reference("split", "lo") and fidelity.is_reference("m", "lo")
+    assert not any(fidelity.is_reference(f, w) for f in ("css", "speed", "sigma0", "b")
+                   for w in ("lo", "hi"))
+    assert fidelity.canonical("paper", "m", "lo") == ("split", "lo")
+    assert fidelity.canonical("E10_dt05", "m", "lo") == ("split", "lo")
+    assert fidelity.canonical("paper", "split", "lo") == ("split", "lo")
+    assert fidelity.canonical("paper", "m", "hi") == ("m", "hi")
+    assert fidelity.canonical("paper_freeze", "m", "lo") == ("m", "lo")
+    assert fidelity.case_folder("out", "paper", "m", "lo") == os.path.join("out", "paper_split_lo")

@@ -229,6 +229,61 @@ def levels(table):
     return pd.DataFrame(rows)
 
 
+def preset_choice(table, ver, lev):
+    """Per candidate preset: the findings judged against the paper's fidelity and those
+    it keeps (every statistic, verdicts), the settings whose fines (% passing 8 mm and
+    the finest sieve) lie within the reference's range (levels), and its speed-up: the
+    paper's CPU time over the candidate's on the cases both ran (same finding, setting
+    and seed). Chosen: the fastest candidate judged on every finding that keeps them
+    all with its fines within the range at every setting (None while there is none)."""
+    done = table[table["finished"]]
+    ref = done[done["preset"] == "paper"].set_index(["finding", "setting", "seed"])["cpu_s"]
+    rows = []
+    for preset in [p for p in PRESETS if p not in ("paper", "paper_freeze")]:
+        mine = done[done["preset"] == preset].set_index(["finding", "setting", "seed"])["cpu_s"]
+        if mine.empty:
+            continue
+        both = mine.index.intersection(ref.index)
+        v = ver[ver["preset"] == preset] if len(ver) else ver
+        lv = lev[lev["preset"] == preset] if len(lev) else lev
+        lost = [f"{r['finding']}: {c[6:]}" for _, r in v.iterrows()
+                for c in v.columns if c.startswith("keeps_") and c != "keeps_all" and not r[c]]
+        fines = (lv["passing_8mm_within"] & lv["passing_finest_within"]) if len(lv) else []
+        rows.append(dict(preset=preset, settings=", ".join(f"{k}={x}" for k, x in
+                                                           PRESETS[preset].items()),
+                         findings_judged=len(v), findings_kept=int(v["keeps_all"].sum())
+                         if len(v) else 0, not_kept="; ".join(lost),
+                         fines_settings=len(lv), fines_within=int(np.sum(fines)),
+                         fines_outside="; ".join(f"{r['finding']} {r['setting']}" for
+                                                 (_, r), ok in zip(lv.iterrows(), fines)
+                                                 if not ok),
+                         common_cases=len(both),
+                         speedup_cpu=float(ref[both].sum() / mine[both].sum())
+                         if len(both) else np.nan))
+    choice = pd.DataFrame(rows)
+    if choice.empty:
+        return choice, None
+    ok = choice[(choice["findings_judged"] == len(FINDINGS))
+                & (choice["findings_kept"] == len(FINDINGS))
+                & (choice["fines_within"] == choice["fines_settings"])]
+    return choice, (ok.sort_values("speedup_cpu").iloc[-1]["preset"] if len(ok) else None)
+
+
+def choice_text(choice, chosen):
+    if choice.empty:
+        return "No candidate preset has run yet."
+    if chosen is not None:
+        r = choice.set_index("preset").loc[chosen]
+        return (f"Chosen: **{chosen}** ({r['settings']}): it keeps all {len(FINDINGS)} "
+                f"findings, its fines lie within the reference's range at all "
+                f"{r['fines_settings']} settings compared, and it is {r['speedup_cpu']:.1f}x "
+                f"faster than the paper's fidelity in CPU time ({r['common_cases']} cases "
+                f"run by both).")
+    return ("No candidate yet keeps every finding with its fines within the reference's "
+            "range (or the paper's fidelity has not run every finding yet): see the columns "
+            "not_kept and fines_outside.")
+
+
 def plot_effects(eff, path):
     """effects.png: each finding's effect on P50, P80, % passing 8 mm and events, one
     bar per preset, the combined seed scatter as its error bar."""
@@ -319,6 +374,8 @@ def main():
     write_csv(eff, os.path.join(args.out, "effects.csv"))
     write_csv(ver, os.path.join(args.out, "verdicts.csv"))
     write_csv(lev, os.path.join(args.out, "levels.csv"))
+    choice, chosen = preset_choice(table, ver, lev)
+    write_csv(choice, os.path.join(args.out, "preset_choice.csv"))
     plot_effects(eff, os.path.join(args.out, "effects.png"))
     print(eff.to_string(index=False))
     cols = ["preset", "finding", "change", "seeds", "failed"]
@@ -356,6 +413,16 @@ effects.png: the same effects as bars, one per preset, error bar = scatter.
 Same sign (or both within their scatter) and sizes within the combined scatter.
 
 {md(ver, list(ver.columns)) if len(ver) else 'no candidate run yet'}
+
+## The preset for the sweeps
+
+A candidate must keep every finding (above) with its fines (% passing 8 mm and the
+finest sieve) within the reference's range at every setting (below); of those, the
+fastest. speedup_cpu: the paper's CPU time over the candidate's, on the cases both ran.
+
+{md(choice, list(choice.columns)) if len(choice) else ''}
+
+{choice_text(choice, chosen)}
 
 ## Each preset's statistics against the paper's fidelity, setting by setting
 

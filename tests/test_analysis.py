@@ -150,3 +150,57 @@ def test_the_paper_reference_case_runs_once_for_every_finding_that_has_it():
     assert fidelity.canonical("paper", "m", "hi") == ("m", "hi")
     assert fidelity.canonical("paper_freeze", "m", "lo") == ("m", "lo")
     assert fidelity.case_folder("out", "paper", "m", "lo") == os.path.join("out", "paper_split_lo")
+
+
+def synthetic_fidelity_table(flip=None, fines_drop=0.0):
+    """Cases of 'paper' (CPU 100 s), 'E10_dt05' (the paper's values, CPU 10 s) and
+    'fast' (CPU 5 s; the P50 effect of finding ``flip`` reversed, ``fines_drop`` points
+    fewer passing 8 mm), 3 seeds per setting, small seed scatter."""
+    import pandas as pd
+    rows = []
+    for preset, cpu in (("paper", 100.0), ("E10_dt05", 10.0), ("fast", 5.0)):
+        for k, (finding, (_, lo, hi, _)) in enumerate(fidelity.FINDINGS.items()):
+            for setting in (lo, hi):
+                step = 1.0 if setting == hi else 0.0
+                sign = -1.0 if preset == "fast" and finding == flip else 1.0
+                for seed in (1, 2, 3):
+                    jitter = 0.01 * seed
+                    rows.append(dict(
+                        preset=preset, finding=finding, setting=setting, seed=seed,
+                        finished=True, P50_mm=14.0 + sign * (k + 1) * step + jitter,
+                        P80_mm=18.0 + (k + 1) * step + jitter,
+                        passing_8mm=3.0 - 0.5 * step + jitter
+                        - (fines_drop if preset == "fast" else 0.0),
+                        passing_finest=0.1 + 0.001 * seed, events=300.0 - 50 * step + seed,
+                        cpu_s=cpu, wall_s=cpu))
+    return pd.DataFrame(rows)
+
+
+@pytest.mark.parametrize("flip, fines_drop, chosen", [
+    (None, 0.0, "fast"),        # both keep everything: the faster
+    ("css", 0.0, "E10_dt05"),   # the faster loses a trend: a preset 2x slower that keeps it
+    (None, 0.5, "E10_dt05"),    # the faster makes too few fines
+])
+def test_the_preset_is_the_fastest_that_keeps_every_finding_and_the_fines(flip, fines_drop,
+                                                                           chosen):
+    table = synthetic_fidelity_table(flip, fines_drop)
+    eff = fidelity.effects(table)
+    choice, name = fidelity.preset_choice(table, fidelity.verdicts(eff), fidelity.levels(table))
+    assert name == chosen
+    c = choice.set_index("preset")
+    assert c.loc["E10_dt05", "speedup_cpu"] == pytest.approx(10.0)
+    assert c.loc["fast", "speedup_cpu"] == pytest.approx(20.0)
+    assert c.loc["E10_dt05", "findings_kept"] == len(fidelity.FINDINGS)
+    if flip:
+        assert "css: P50_mm" in c.loc["fast", "not_kept"]
+    if fines_drop:
+        assert c.loc["fast", "fines_within"] == 0
+
+
+def test_no_preset_is_chosen_before_the_paper_fidelity_has_every_finding():
+    table = synthetic_fidelity_table()
+    table = table[~((table["preset"] == "paper") & (table["finding"] == "m"))]
+    eff = fidelity.effects(table)
+    choice, name = fidelity.preset_choice(table, fidelity.verdicts(eff), fidelity.levels(table))
+    assert name is None
+    assert set(choice["findings_judged"]) == {len(fidelity.FINDINGS) - 1}

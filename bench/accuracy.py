@@ -71,8 +71,24 @@ def run_variant(name, seeds, out, jobs):
     return time.perf_counter() - t0
 
 
-def load(out, name):
-    folder = os.path.join(out, name)
+def fidelity_folders(source, presets):
+    """{name: folder}: the reference case (configs/paper.yaml, its seeds) as
+    bench/fidelity.py ran it for each preset, 'paper' first (named 'reference')."""
+    import fidelity
+    names = ["paper"] + [p for p in presets if p != "paper"]
+    return {("reference" if p == "paper" else p): fidelity.case_folder(source, p, "split", "lo")
+            for p in names}
+
+
+def variant_settings(args, name):
+    if args.from_fidelity:
+        import fidelity
+        return fidelity.PRESETS["paper" if name == "reference" else name]
+    return VARIANTS[name]
+
+
+def load(out, name, folders=None):
+    folder = folders[name] if folders else os.path.join(out, name)
     return (pd.read_csv(os.path.join(folder, "summary.csv")),
             pd.read_csv(os.path.join(folder, "psd.csv")))
 
@@ -92,15 +108,28 @@ def main():
     p.add_argument("--commit", default=None,
                    help="commit that ran the cases, for the README (default: this checkout's)")
     p.add_argument("--recommend", default="E5_dt05", help="variant named as the fast preset")
+    p.add_argument("--from-fidelity", metavar="DIR", default=None,
+                   help="run nothing: compare the reference case of each of --presets as "
+                        "bench/fidelity.py ran it in DIR (the same case and seeds), and quote "
+                        "the preset that DIR/preset_choice.csv chose on effects")
+    p.add_argument("--presets", nargs="+", default=["fast", "E10_dt05", "E20_dt05"])
     args = p.parse_args()
     names = ["reference"] + [v for v in args.variants if v != "reference"]
-    if args.compare_only:
+    folders = None
+    if args.from_fidelity:
+        folders = {n: f for n, f in fidelity_folders(args.from_fidelity, args.presets).items()
+                   if os.path.exists(os.path.join(f, "summary.csv"))}
+        names = list(folders)
+        if "reference" not in folders:
+            raise SystemExit(f"{args.from_fidelity}: the paper's fidelity has not run its "
+                             f"reference case yet ({fidelity_folders(args.from_fidelity, [])['reference']})")
+    elif args.compare_only:
         names = [n for n in names if os.path.exists(os.path.join(args.out, n, "summary.csv"))]
     else:
         for name in names:
             wall = run_variant(name, args.seeds, args.out, args.jobs)
             print(f"{name}: done ({wall:.0f} s this call)", flush=True)
-    ref_s, ref_psd = load(args.out, "reference")
+    ref_s, ref_psd = load(args.out, "reference", folders)
     ref = ref_s[~sweep.failed(ref_s)]
     ref_c = curves(ref_psd).loc[ref["case"]]
     ref_mean = ref_c.mean()
@@ -108,12 +137,13 @@ def main():
                    for a, b in itertools.combinations(range(len(ref_c)), 2)), default=np.nan)
     rows = []
     for name in names:
-        s, psd = load(args.out, name)
+        s, psd = load(args.out, name, folders)
         bad = sweep.failed(s)
         g = s[~bad]                                   # finished cases only
         c = curves(psd).loc[g["case"]]
         rows.append(dict(
-            variant=name, settings=", ".join(f"{k}={v}" for k, v in VARIANTS[name].items())
+            variant=name, settings=", ".join(f"{k}={v}" for k, v in
+                                             variant_settings(args, name).items())
             or "paper fidelity", seeds=len(s), failed=int(bad.sum()),
             wall_s_per_case=g["wall_time_s"].mean(),
             speedup=ref["wall_time_s"].mean() / g["wall_time_s"].mean(),
@@ -175,7 +205,17 @@ def write_readme(args, table):
     failures = [f"- {r['variant']}: {r['failed']} of {r['seeds']} failed; first: "
                 f"{r['first_failure']}" for _, r in table.iterrows() if r["failed"]]
     verdict = ""
-    if len(rec):
+    if args.from_fidelity:
+        import fidelity
+        path = os.path.join(args.from_fidelity, "preset_choice.csv")
+        choice = pd.read_csv(path) if os.path.exists(path) else pd.DataFrame()
+        chosen = (choice.loc[choice["chosen"], "preset"].iloc[0]
+                  if len(choice) and choice["chosen"].any() else None)
+        verdict = ("The preset is chosen on the effects the sweeps measure, not on this one "
+                   f"case ({os.path.relpath(path, ROOT)}, from "
+                   f"{os.path.relpath(args.from_fidelity, ROOT)}/README.md): "
+                   + fidelity.choice_text(choice, chosen))
+    elif len(rec):
         r = rec.iloc[0]
         meets = (r["speedup_cpu"] >= 10 and r["max_passing_error_pct"] <= 2.0
                  and r["max_passing_error_pct"] <= ref["reference_seed_scatter_pct"])
@@ -186,18 +226,31 @@ def write_readme(args, table):
                    f"{r['P50_error_mm']:+.3f} mm, P80 {r['P80_error_mm']:+.3f} mm; the target "
                    f"(>= 10x, error within the seed scatter and under 2 points) is "
                    f"{'met' if meets else 'not met'}.")
+    with open(os.path.join(ROOT, "configs", "paper.yaml")) as fh:
+        relaxation = yaml.safe_load(fh)["breakage"].get("relaxation", "the default")
+    if args.from_fidelity:
+        made = (f"Made by `python bench/accuracy.py --from-fidelity "
+                f"{os.path.relpath(args.from_fidelity, ROOT)} --presets {' '.join(args.presets)}` "
+                f"at commit {commit}: nothing run here; each row is the reference case as "
+                f"bench/fidelity.py ran it for that preset (its folder "
+                f"<preset>_split_lo there, the same seeds; its README names the commit that "
+                f"ran the cases); machine: {machine()}, CPU backend, each case serial on one "
+                f"core (CPU time per case, the process's own, is the fairer measure; wall "
+                f"time is given too).")
+    else:
+        made = (f"Made by `python bench/accuracy.py --jobs 2 --seeds "
+                f"{' '.join(map(str, args.seeds))} --variants ...` (each variant a sweep over "
+                f"the same seeds, in its own folder here) and written by its comparison step; "
+                f"commit {commit}; machine: {machine()}, CPU backend, shared with other jobs "
+                f"(so CPU time per case, the process's own, is the fairer measure; wall time "
+                f"is given too).")
     text = f"""# accuracy/ — run time against error for the paper case
 
-Made by `python bench/accuracy.py --jobs 2 --seeds {' '.join(map(str, args.seeds))} --variants
-...` (each variant a sweep over the same seeds, in its own folder here) and written by its
-comparison step; commit {commit}; machine: {machine()}, CPU backend,
-shared with other jobs (so CPU time per case, the process's own, is the fairer measure;
-wall time is given too).
+{made}
 
 The reference is configs/paper.yaml: the paper's case (CSS 15 mm, 300 rpm, 200 balls of
-14-28 mm) at its own fidelity (E = 70 GPa, dt safety 0.2, f64) with the grow relaxation
-(the paper's freeze does not relax fragments in a jammed chamber: docs/breakage.md; the
-E1_freeze row shows what it does here). Each variant changes the keys in `settings`.
+14-28 mm) at its own fidelity (E = 70 GPa, dt safety 0.2, f64) with the relaxation that
+file names ({relaxation}; docs/breakage.md). Each variant changes the keys in `settings`.
 Errors are those of the variant's mean product PSD (over its seeds) against the
 reference's mean: the largest difference in cumulative % passing over the sieve series, and
 the P50 and P80 differences. The scatter between reference seeds: largest difference in %

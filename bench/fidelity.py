@@ -266,7 +266,9 @@ def preset_choice(table, ver, lev):
     ok = choice[(choice["findings_judged"] == len(FINDINGS))
                 & (choice["findings_kept"] == len(FINDINGS))
                 & (choice["fines_within"] == choice["fines_settings"])]
-    return choice, (ok.sort_values("speedup_cpu").iloc[-1]["preset"] if len(ok) else None)
+    chosen = ok.sort_values("speedup_cpu").iloc[-1]["preset"] if len(ok) else None
+    choice["chosen"] = choice["preset"] == chosen
+    return choice, chosen
 
 
 def choice_text(choice, chosen):

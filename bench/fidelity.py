@@ -58,6 +58,7 @@ PRESETS = {
     "E70_dt05": {"numerics.dt_safety": 0.5},
     "E10_dt05": {"material.youngs_modulus_gpa": 10, "numerics.dt_safety": 0.5},
     "E20_dt05": {"material.youngs_modulus_gpa": 20, "numerics.dt_safety": 0.5},
+    "E40_dt05": {"material.youngs_modulus_gpa": 40, "numerics.dt_safety": 0.5},
 }
 STATS = ("P50_mm", "P80_mm", "passing_8mm", "passing_finest", "events")
 MECH_COLS = ["folder", "setting", "seeds", "events", "nip_pct", "one_wall_pct", "bed_pct",

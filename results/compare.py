@@ -289,6 +289,63 @@ def mechanism_lines():
                   f"the gap lets through; an effect of strength on P50 and P80 would need a "
                   f"compression comparable to the stroke: a strength-to-stiffness ratio "
                   f"sigma / E about {1 / max(need_max, 1e-12):.0f} times the largest here.", ""]
+    lines += stiffness_lines(m, os.path.join(HERE, "fidelity", "mechanism_events.csv"))
+    return lines
+
+
+def stiffness_lines(m, events_path=None):
+    """What a softer preset changes: events per case in the nip and at one wall, per
+    setting, for the paper's fidelity and every candidate that ran the same setting."""
+    m = m.copy()
+    name = m["folder"].str.split("/").str[-1]
+    m["preset"] = name.str.replace(r"_(css|speed|split|sigma0|b|m)_(lo|hi)$", "", regex=True)
+    m["set"] = name.str.extract(r"_((?:css|speed|split|sigma0|b|m)_(?:lo|hi))$")[0]
+    m = m[m["preset"] != "paper_freeze"]
+    m["nip_events"] = m["events"] * m["nip_pct"] / 100.0
+    m["one_wall_events"] = m["events"] * m["one_wall_pct"] / 100.0
+    rows, nip_rel, wall_rel = [], [], []
+    for key, g in m.groupby("set", sort=False):
+        ref = g[g["preset"] == "paper"]
+        if ref.empty or len(g) < 2:
+            continue
+        r = ref.iloc[0]
+        for _, c in g.iterrows():
+            rows.append({"setting": f"{key} ({c['setting']})", "preset": c["preset"],
+                         "events": f"{c['events']:.0f}", "nip_events": f"{c['nip_events']:.0f}",
+                         "one_wall_events": f"{c['one_wall_events']:.0f}"})
+            if c["preset"] != "paper":
+                nip_rel.append(c["nip_events"] / r["nip_events"] - 1.0)
+                if r["one_wall_events"] >= 10:
+                    wall_rel.append(c["one_wall_events"] / r["one_wall_events"] - 1.0)
+    if not rows:
+        return []
+    lines = ["**What a softer preset changes.** Events per case (means over seeds) split into "
+             "those in the nip and those at one wall, for each setting that the paper's fidelity "
+             "and a candidate both ran:", "", markdown(pd.DataFrame(rows).set_index("setting")), ""]
+    if nip_rel and wall_rel:
+        lines += [f"Against the paper's fidelity, the candidates' nip breakages differ by "
+                  f"{100 * min(nip_rel):+.0f} to {100 * max(nip_rel):+.0f} %, their one-wall "
+                  f"breakages (where the paper's fidelity has 10 or more) by "
+                  f"{100 * min(wall_rel):+.0f} to {100 * max(wall_rel):+.0f} %. A gripped ball "
+                  f"breaks at any stiffness once the gap has closed a few micrometres on it; a "
+                  f"ball pressed on one wall by its neighbours' momentum is loaded by a contact "
+                  f"force that grows with the contact stiffness (a collision's peak force goes as "
+                  f"the square root of the stiffness), so a softer rock breaks fewer of them."]
+        if events_path and os.path.exists(events_path):
+            e = pd.read_csv(events_path)
+            e = e[~e["settling"].astype(bool)]
+            nip, wall = e[e["where"] == "nip"], e[e["where"] == "one_wall"]
+            small = e[e["diameter_mm"] < 10.0]
+            lines[-1] += (f" They are the breakages of fragments: over every case set, the balls "
+                          f"broken in the nip have a median diameter of "
+                          f"{nip['diameter_mm'].median():.1f} mm (smallest "
+                          f"{nip['diameter_mm'].min():.1f}), those broken at one wall "
+                          f"{wall['diameter_mm'].median():.1f} mm (mean generation "
+                          f"{wall['generation'].mean():.1f}), and "
+                          f"{100 * (small['where'] != 'nip').mean():.0f} % of the breakages of "
+                          f"balls under 10 mm happen outside the nip: the fines that a softer "
+                          f"preset lacks are these second and third breakages.")
+        lines.append("")
     return lines
 
 

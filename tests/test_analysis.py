@@ -204,3 +204,28 @@ def test_no_preset_is_chosen_before_the_paper_fidelity_has_every_finding():
     choice, name = fidelity.preset_choice(table, fidelity.verdicts(eff), fidelity.levels(table))
     assert name is None
     assert set(choice["findings_judged"]) == {len(fidelity.FINDINGS) - 1}
+
+
+def test_the_stiffness_paragraph_splits_events_into_nip_and_one_wall(tmp_path):
+    import pandas as pd
+    m = pd.DataFrame([
+        dict(folder="fidelity/paper_sigma0_lo", setting=10, events=350.0, nip_pct=70.0,
+             one_wall_pct=30.0),
+        dict(folder="fidelity/fast_sigma0_lo", setting=10, events=250.0, nip_pct=96.0,
+             one_wall_pct=4.0),
+        dict(folder="fidelity/fast_css_lo", setting=12, events=400.0, nip_pct=99.0,
+             one_wall_pct=1.0)])          # no paper run at this setting: not compared
+    events = pd.DataFrame(dict(settling=[False] * 4 + [True], where=["nip", "nip", "one_wall",
+                                                                      "one_wall", "one_wall"],
+                               diameter_mm=[20.0, 22.0, 8.0, 12.0, 5.0],
+                               generation=[0, 0, 2, 1, 0]))
+    events.to_csv(tmp_path / "events.csv", index=False)
+    text = "\n".join(compare.stiffness_lines(m, str(tmp_path / "events.csv")))
+    assert "| sigma0_lo (10) | fast | 250 | 240 | 10 |" in text
+    assert "css_lo" not in text
+    # nip 245 -> 240 (-2 %), one wall 105 -> 10 (-90 %)
+    assert "nip breakages differ by -2 to -2 %" in text
+    assert "by -90 to -90 %" in text
+    assert "median diameter of 21.0 mm (smallest 20.0)" in text
+    assert "one wall 10.0 mm (mean generation 1.5)" in text
+    assert "100 % of the breakages of balls under 10 mm happen outside the nip" in text

@@ -190,8 +190,8 @@ def verdicts(eff):
         if r["finding"] not in ref.index:
             continue
         p = ref.loc[r["finding"]]
-        if any(np.isnan(p[c]) for c in STATS):
-            continue                 # the paper's own effect is not measured yet
+        if any(np.isnan(p[c]) for c in STATS) or any(np.isnan(r[c]) for c in STATS):
+            continue                 # an effect not measured yet (a setting not run)
         keeps = []
         for col in STATS:
             real_p = abs(p[col]) > p[f"{col}_scatter"]

@@ -229,3 +229,15 @@ def test_the_stiffness_paragraph_splits_events_into_nip_and_one_wall(tmp_path):
     assert "median diameter of 21.0 mm (smallest 20.0)" in text
     assert "one wall 10.0 mm (mean generation 1.5)" in text
     assert "100 % of the breakages of balls under 10 mm happen outside the nip" in text
+
+
+def test_a_candidate_that_ran_one_setting_is_not_judged_on_that_finding():
+    table = synthetic_fidelity_table()
+    hi = fidelity.FINDINGS["css"][2]
+    table = table[~((table["preset"] == "fast") & (table["finding"] == "css")
+                    & (table["setting"] == hi))]
+    ver = fidelity.verdicts(fidelity.effects(table))
+    assert not ((ver["preset"] == "fast") & (ver["finding"] == "css")).any()
+    choice, name = fidelity.preset_choice(table, ver, fidelity.levels(table))
+    assert choice.set_index("preset").loc["fast", "findings_judged"] == len(fidelity.FINDINGS) - 1
+    assert name == "E10_dt05"

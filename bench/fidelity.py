@@ -278,13 +278,13 @@ def choice_text(choice, chosen):
     if chosen is not None:
         r = choice.set_index("preset").loc[chosen]
         return (f"Chosen: **{chosen}** ({r['settings']}): it keeps all {len(FINDINGS)} "
-                f"findings, its fines lie within the reference's range at all "
-                f"{r['fines_settings']} settings compared, and it is {r['speedup_cpu']:.1f}x "
+                f"findings, its fines agree with the paper's fidelity within the seed ranges at "
+                f"all {r['fines_settings']} settings compared, and it is {r['speedup_cpu']:.1f}x "
                 f"faster than the paper's fidelity in CPU time ({r['common_cases']} cases "
                 f"run by both).")
-    return ("No candidate yet keeps every finding with its fines within the reference's "
-            "range (or the paper's fidelity has not run every finding yet): see the columns "
-            "not_kept and fines_outside.")
+    return ("No candidate yet keeps every finding with its fines in agreement with the "
+            "paper's fidelity (or the paper's fidelity, or the candidate, has not run every "
+            "finding yet: findings_judged): see the columns not_kept and fines_outside.")
 
 
 def plot_effects(eff, path):
@@ -419,9 +419,9 @@ Same sign (or both within their scatter) and sizes within the combined scatter.
 
 ## The preset for the sweeps
 
-A candidate must keep every finding (above) with its fines (% passing 8 mm and the
-finest sieve) within the reference's range at every setting (below); of those, the
-fastest. speedup_cpu: the paper's CPU time over the candidate's, on the cases both ran.
+A candidate must keep every finding (above), and its fines (% passing 8 mm and at the
+finest sieve) must agree with the paper's fidelity at every setting within the two seed
+ranges summed (the table below); of those candidates, the fastest. speedup_cpu: the paper's CPU time over the candidate's, on the cases both ran.
 
 {md(choice, list(choice.columns)) if len(choice) else ''}
 

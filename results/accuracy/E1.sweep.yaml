@@ -1,7 +1,0 @@
-base: ../configs/paper.yaml
-seeds:
-- 1
-- 2
-- 3
-set:
-  material.youngs_modulus_gpa: 1.0

@@ -1,9 +1,0 @@
-base: ../configs/paper.yaml
-seeds:
-- 1
-- 2
-- 3
-set:
-  material.youngs_modulus_gpa: 5.0
-  numerics.dt_safety: 0.5
-  breakage.grow_speed_m_s: 1.0

@@ -1,5 +1,6 @@
 """The config loader refuses bad input with a message naming the key, before any work."""
 import dataclasses
+import os
 
 import pytest
 import yaml
@@ -180,3 +181,13 @@ def test_library_defaults_are_the_configs():
     assert meta["split"]["choices"] == breakage.SPLITS
     spin = {f.name: f.metadata for f in dataclasses.fields(cfg.MotionConfig)}["spin"]
     assert spin["choices"] == geometry.SPIN_MODES
+
+
+@pytest.mark.parametrize("name", sorted(os.listdir(os.path.join(
+    os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "configs", "sweeps"))))
+def test_every_shipped_sweep_file_builds_every_case(name):
+    """A key the config refuses, in any shipped sweep, fails here and not hours into a run."""
+    from taichi_crusher import sweep
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    s = sweep.Sweep(os.path.join(root, "configs", "sweeps", name))
+    assert s.cases and all(c["data"]["scene"] == "crusher" for c in s.cases)

@@ -244,6 +244,9 @@ def write_readme(args, table):
                 f"commit {commit}; machine: {machine()}, CPU backend, shared with other jobs "
                 f"(so CPU time per case, the process's own, is the fairer measure; wall time "
                 f"is given too).")
+    rerun = "" if args.from_fidelity else (
+        " Each variant's sweep_resolved.yaml says where it ran (its base path is relative to "
+        "that folder), so rerun into a fresh --out rather than resuming a copied folder.")
     text = f"""# accuracy/ — run time against error for the paper case
 
 {made}
@@ -265,9 +268,7 @@ A failed case (stop reason "error: ...") is counted in `failed` and left out of 
 {verdict}
 
 accuracy.csv holds every column (also the reference scatter and steps); accuracy.png plots
-the error against the CPU-time speed-up with the scatter and the 2-point line. Each
-variant's sweep_resolved.yaml says where it ran (its base path is relative to that
-folder), so rerun into a fresh --out rather than resuming a copied folder.
+the error against the CPU-time speed-up with the scatter and the 2-point line.{rerun}
 """
     with open(os.path.join(args.out, "README.md"), "w") as fh:
         fh.write(text)

@@ -233,10 +233,11 @@ def levels(table):
 def preset_choice(table, ver, lev):
     """Per candidate preset: the findings judged against the paper's fidelity and those
     it keeps (every statistic, verdicts), the settings whose fines (% passing 8 mm and
-    the finest sieve) lie within the reference's range (levels), and its speed-up: the
-    paper's CPU time over the candidate's on the cases both ran (same finding, setting
-    and seed). Chosen: the fastest candidate judged on every finding that keeps them
-    all with its fines within the range at every setting (None while there is none)."""
+    the finest sieve) agree with the paper's within the two seed ranges summed (levels),
+    and its speed-up: the paper's CPU time over the candidate's on the cases both ran
+    (same finding, setting and seed). Chosen: the fastest candidate judged on every
+    finding that keeps them all with its fines in agreement at every setting (None while
+    there is none)."""
     done = table[table["finished"]]
     ref = done[done["preset"] == "paper"].set_index(["finding", "setting", "seed"])["cpu_s"]
     rows = []

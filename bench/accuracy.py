@@ -117,12 +117,13 @@ def main():
     names = ["reference"] + [v for v in args.variants if v != "reference"]
     folders = None
     if args.from_fidelity:
-        folders = {n: f for n, f in fidelity_folders(args.from_fidelity, args.presets).items()
+        wanted = fidelity_folders(args.from_fidelity, args.presets)
+        folders = {n: f for n, f in wanted.items()
                    if os.path.exists(os.path.join(f, "summary.csv"))}
         names = list(folders)
         if "reference" not in folders:
             raise SystemExit(f"{args.from_fidelity}: the paper's fidelity has not run its "
-                             f"reference case yet ({fidelity_folders(args.from_fidelity, [])['reference']})")
+                             f"reference case yet ({wanted['reference']})")
     elif args.compare_only:
         names = [n for n in names if os.path.exists(os.path.join(args.out, n, "summary.csv"))]
     else:

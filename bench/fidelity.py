@@ -21,6 +21,7 @@ implied: rerun the same command to finish an interrupted table). Writes effects.
 README generated from them into --out.
 """
 import argparse
+import functools
 import os
 import subprocess
 import time
@@ -75,8 +76,10 @@ def folder_name(preset, finding, which):
     return f"{preset}_{finding}_{which}"
 
 
+@functools.lru_cache(maxsize=None)
 def base_value(key):
-    """The value of a dotted key in configs/paper.yaml (None where it is not there)."""
+    """The value of a dotted key in configs/paper.yaml (None where it is not there; read
+    once per key: every case folder's name asks)."""
     with open(os.path.join(ROOT, "configs", "paper.yaml")) as fh:
         node = yaml.safe_load(fh)
     for part in key.split("."):

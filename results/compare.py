@@ -297,9 +297,10 @@ def stiffness_lines(m, events_path=None):
     """What a softer preset changes: events per case in the nip and at one wall, per
     setting, for the paper's fidelity and every candidate that ran the same setting."""
     m = m.copy()
-    name = m["folder"].str.split("/").str[-1]
-    m["preset"] = name.str.replace(r"_(css|speed|split|sigma0|b|m)_(lo|hi)$", "", regex=True)
-    m["set"] = name.str.extract(r"_((?:css|speed|split|sigma0|b|m)_(?:lo|hi))$")[0]
+    # folders are <preset>_<finding>_<lo|hi> (bench/fidelity.py); findings have no "_"
+    parts = m["folder"].str.split("/").str[-1].str.rsplit("_", n=2)
+    m["preset"] = parts.str[0]
+    m["set"] = parts.str[1] + "_" + parts.str[2]
     m = m[m["preset"] != "paper_freeze"]
     m["nip_events"] = m["events"] * m["nip_pct"] / 100.0
     m["one_wall_events"] = m["events"] * m["one_wall_pct"] / 100.0

@@ -293,6 +293,82 @@ def mechanism_lines():
     return lines
 
 
+#: the statistics the plain summary judges per finding (first setting -> second) and the
+#: paper's sign: its figures are PSD curves, so sizes and fines; events say how
+SUMMARY_CHECKS = {
+    "css": [("P50_mm", +1), ("P80_mm", +1), ("passing_8mm", -1), ("events", -1)],
+    "speed": [("P50_mm", -1), ("P80_mm", -1), ("passing_8mm", +1), ("events", +1)],
+    "split": [("passing_8mm", -1), ("passing_finest", -1)],
+    "sigma0": [("P50_mm", +1), ("P80_mm", +1), ("passing_8mm", -1), ("events", -1)],
+    "b": [("P50_mm", +1), ("P80_mm", +1), ("passing_8mm", -1), ("events", -1)],
+    "m": [("P50_mm", 0), ("P80_mm", 0), ("passing_8mm", 0), ("events", 0)],
+}
+PAPER_SAYS = {"css": "larger CSS, coarser product (Fig. 13)",
+              "speed": "faster, finer product (Fig. 14)",
+              "split": "equal split, far fewer fines (Fig. 15)",
+              "sigma0": "stronger rock, coarser product (Fig. 17)",
+              "b": "b from -0.5 to -1.7: less breakage, coarser (Fig. 19)",
+              "m": "m barely matters (Fig. 20)"}
+
+
+def plain_verdict(row, checks):
+    """One finding's verdict from its effects row: 'reproduced' when every statistic
+    checked is (has the paper's sign beyond the seed scatter; for a no-effect finding: does
+    not move beyond it), 'partly' naming those that are, 'not reproduced' when none is,
+    'not run' without data at both settings."""
+    got = {c: verdict(row[c], row[c + "_scatter"], s) for c, s in checks}
+    if any(t.startswith("no data") or t.startswith("not judged") for t in got.values()):
+        return "not run at both settings yet", got
+    yes = [c for c, t in got.items() if t.startswith("reproduced")]
+    if len(yes) == len(got):
+        return "reproduced", got
+    if not yes:
+        return "not reproduced", got
+    return "partly: as the paper on " + ", ".join(yes) + "; not on " + \
+        ", ".join(c for c in got if c not in yes), got
+
+
+def summary_lines(eff, mech=None):
+    """The plain account at the top of paper_checks.md: each finding at the paper's
+    fidelity (results/fidelity, preset paper), judged on sizes, fines and events."""
+    lines = ["## Which findings this model reproduces", ""]
+    paper = eff[eff["preset"] == "paper"].set_index("finding") if eff is not None else None
+    if paper is None or paper.empty:
+        return lines + ["(results/fidelity has no case set at the paper's fidelity)", ""]
+    lines += ["At the paper's fidelity (configs/paper.yaml: E = 70 GPa, dt safety 0.2), the two "
+              "extreme settings of each sweep, 3 seeds each (results/fidelity/effects.csv). "
+              "Effect (scatter) per statistic; a statistic counts when it has the paper's sign "
+              "and exceeds the scatter (for m: when it does not move beyond it).", "",
+              "| finding | the paper | change | P50_mm | P80_mm | passing_8mm | passing_finest "
+              "| events | verdict |", "|---|---|---|---|---|---|---|---|---|"]
+    partly = []
+    for f, checks in SUMMARY_CHECKS.items():
+        if f not in paper.index:
+            lines.append(f"| {f} | {PAPER_SAYS[f]} | - | - | - | - | - | - | not run |")
+            continue
+        r = paper.loc[f]
+        text, _ = plain_verdict(r, checks)
+        cells = [f"{r[c]:+.2f} ({r[c + '_scatter']:.2f})" if not np.isnan(r[c]) else "-"
+                 for c in ("P50_mm", "P80_mm", "passing_8mm", "passing_finest", "events")]
+        lines.append(f"| {f} | {PAPER_SAYS[f]} | {r['change']} | " + " | ".join(cells) +
+                     f" | **{text}** |")
+        if text.startswith("partly") and f in ("sigma0", "b"):
+            partly.append(f)
+    lines.append("")
+    if partly and mech is not None and len(mech):
+        m = mech[mech["folder"].str.contains("/paper_") & ~mech["folder"].str.contains("freeze")]
+        lines += [f"Why {' and '.join(partly)} move the breakage and the fines but not P50 and "
+                  f"P80 (section Mechanism): at the paper's fidelity "
+                  f"{m['nip_pct'].min():.0f}-{m['nip_pct'].max():.0f} % of the breakages after "
+                  f"settling are of balls gripped between mantle and concave. Such a ball reaches "
+                  f"its strength after a compression of at most "
+                  f"{m['needed_over_stroke_max'].max():.4f} of the local stroke (largest over "
+                  f"the case sets), so it breaks whatever its strength, and the gap, not the "
+                  f"rock, sets the product's coarse end. The strength decides how many fragments "
+                  f"break again outside the nip, which is the fines.", ""]
+    return lines
+
+
 def stiffness_lines(m, events_path=None):
     """What a softer preset changes: events per case in the nip and at one wall, per
     setting, for the paper's fidelity and every candidate that ran the same setting."""
@@ -358,6 +434,10 @@ def main():
              "the two settings compared; an effect counts as reproduced when it has the paper's "
              "sign and is larger than that scatter. Runs that failed (stopped with an "
              "error) are counted in 'failed' and left out of the statistics.", ""]
+    eff_path = os.path.join(HERE, "fidelity", "effects.csv")
+    mech_path = os.path.join(HERE, "fidelity", "mechanism.csv")
+    lines.extend(summary_lines(pd.read_csv(eff_path) if os.path.exists(eff_path) else None,
+                               pd.read_csv(mech_path) if os.path.exists(mech_path) else None))
 
     def section(title, name, axis, checks):
         data = load(name)

@@ -63,6 +63,32 @@ def test_a_finding_counts_only_beyond_the_seed_scatter(diff, noise, sign, text):
     assert compare.verdict(diff, noise, sign) == text
 
 
+def effect_row(**stats):
+    """An effects.csv row: {statistic: (effect, scatter)}."""
+    import pandas as pd
+    return pd.Series({k: v for c, (e, n) in stats.items()
+                      for k, v in ((c, e), (c + "_scatter", n))})
+
+
+def test_the_plain_summary_says_reproduced_partly_or_not():
+    checks = [("P50_mm", +1), ("events", -1)]
+    assert compare.plain_verdict(effect_row(P50_mm=(1.0, 0.5), events=(-50, 20)),
+                                 checks)[0] == "reproduced"
+    assert compare.plain_verdict(effect_row(P50_mm=(0.3, 0.5), events=(-50, 20)),
+                                 checks)[0] == \
+        "partly: as the paper on events; not on P50_mm"
+    assert compare.plain_verdict(effect_row(P50_mm=(-1.0, 0.5), events=(10, 20)),
+                                 checks)[0] == "not reproduced"
+    # a finding the paper calls weak: reproduced only when nothing moves beyond the scatter
+    none = [("P50_mm", 0), ("events", 0)]
+    assert compare.plain_verdict(effect_row(P50_mm=(0.1, 0.5), events=(5, 20)),
+                                 none)[0] == "reproduced"
+    assert compare.plain_verdict(effect_row(P50_mm=(0.1, 0.5), events=(50, 20)),
+                                 none)[0] == "partly: as the paper on P50_mm; not on events"
+    assert compare.plain_verdict(effect_row(P50_mm=(np.nan, np.nan), events=(5, 20)),
+                                 checks)[0] == "not run at both settings yet"
+
+
 def test_a_ball_gripped_at_the_closed_side_reads_as_nipped():
     """A ball whose centre is as far from the mantle as from the concave, at the
     closed side, with that distance as radius, touches both walls; half as large,

@@ -1,14 +1,17 @@
-# The fast preset (what the sweeps in results/ use): everything as
-# configs/paper.yaml except a 14x softer ball (E = 5 GPa instead of 70) and a
-# time step of 0.5 instead of 0.2 of the critical one. Chosen with relaxation
-# 'grow' on one case (results/accuracy/, made at 97f619e: stale). With the
-# default relaxation 'expand' (results/relaxation/, seeds 1-3) it gives P50
-# 16.7 mm and 229 events against 16.5 mm and 277 events at the paper's
-# fidelity: whether it keeps the sweeps' effects is the issue "Every paper
-# finding checked at the paper's fidelity...".
+# The sweep preset (what the sweeps in results/ use): configs/paper.yaml with the
+# time step at 0.5 of the critical one instead of 0.2, the paper's stiffness kept
+# (E = 70 GPa). Chosen on effects, not on one case (results/fidelity/, "The preset
+# for the sweeps"; bench/fidelity.py, 3 seeds at each extreme setting of the six
+# sweeps): it keeps every finding that the paper's fidelity shows, with its fines
+# (% passing 8 mm and at the finest sieve) inside the paper's seed ranges at every
+# setting, at 2.4x less CPU time. The softer candidates are faster but make too few
+# fines: E = 40 GPa (3.8x) at CSS 12 mm, E = 20 (5.5x) and E = 10 (9.5x) at most
+# settings, E = 5 (the old preset) also loses the css, sigma0 and b findings; a
+# softer rock re-breaks fewer fragments at one wall (results/paper_checks.md,
+# "What a softer preset changes").
 scene: crusher
 feed: {n: 200, d_min_mm: 14, d_max_mm: 28, seed: 1}
-material: {youngs_modulus_gpa: 5.0}
+material: {youngs_modulus_gpa: 70.0}
 breakage: {relaxation: expand, seed: 1}
 numerics: {dt_safety: 0.5}
 settle: {max_time_s: 0.3}

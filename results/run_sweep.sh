@@ -4,6 +4,8 @@
 #   bash results/run_sweep.sh css        (configs/sweeps/css.yaml -> results/css/)
 # RERUN_NOTE="why" bash results/run_sweep.sh css: resume a sweep whose failed case
 # folders were removed, appending a record of that to its README.
+# Cases that results/fidelity has already run with this package (the same configuration,
+# serial kernels) are copied in first (results/reuse_cases.py; REUSE=0: none).
 set -e
 name=$1
 jobs=${JOBS:-1}
@@ -12,6 +14,10 @@ py=${PYTHON:-$here/.venv/bin/python}
 out=$here/results/$name
 commit=$(git -C "$here" rev-parse --short HEAD)
 dirty=$(git -C "$here" status --porcelain -- taichi_crusher configs | wc -l)
+if [ "${REUSE:-1}" != 0 ]; then
+  mkdir -p "$out"
+  "$py" "$here/results/reuse_cases.py" "$name" --jobs "$jobs" --out "$out"
+fi
 start=$(date +%s)
 "$py" -m taichi_crusher.cli sweep "$here/configs/sweeps/$name.yaml" --out "$out" --jobs "$jobs" --quiet --resume > "$out.log" 2>&1 || status=$?
 end=$(date +%s)
@@ -43,6 +49,13 @@ fi
   echo "numerical settings: E, dt safety, relaxation); each case's full resolved config is"
   echo "cases/<case>/config_resolved.yaml. Tables: summary.csv, psd.csv, psd_wide.csv, events.csv."
   echo "Figures: psd.png (cumulative PSD per setting, band = range over seeds), p50_p80.png."
+  if [ -f "$out/reused.csv" ]; then
+    echo
+    echo "$(($(wc -l < "$out/reused.csv") - 1)) of the cases were run before, by results/fidelity, with the same configuration"
+    echo "and package (serial kernels), and were copied in rather than run again: reused.csv lists"
+    echo "them and their source. Their wall and CPU times are in their own summary.csv rows; the"
+    echo "sweep's wall time above covers the other cases."
+  fi
   echo
   echo '```'
   tail -n 40 "$out.log"

@@ -267,3 +267,52 @@ def test_a_candidate_that_ran_one_setting_is_not_judged_on_that_finding():
     choice, name = fidelity.preset_choice(table, ver, fidelity.levels(table))
     assert choice.set_index("preset").loc["fast", "findings_judged"] == len(fidelity.FINDINGS) - 1
     assert name == "E10_dt05"
+
+
+reuse_cases = script("reuse_cases", ("results", "reuse_cases.py"))
+
+
+def test_a_sweep_reuses_only_the_same_case_run_serial_by_this_package(tmp_path):
+    """results/reuse_cases.py copies a finished case whose configuration is the sweep
+    case's but for kernel scheduling; a case with another seed, a failed one, and any
+    case of a source whose README names a package that differs, are not copied."""
+    import subprocess
+    import pandas as pd
+    import yaml
+    from taichi_crusher import config as cfg, sweep
+    base = tmp_path / "base.yaml"
+    base.write_text(yaml.safe_dump({"scene": "crusher", "feed": {"n": 5}}))
+    spec = tmp_path / "sw.yaml"
+    spec.write_text(yaml.safe_dump({"base": "base.yaml", "axes": {"geometry.css_mm": [12, 18]},
+                                    "seeds": [1, 2]}))
+    cases = sweep.Sweep(str(spec)).cases
+    src = tmp_path / "fidelity"
+
+    def finished(folder, case, seed=None, stop="all feed exited", mode="serial"):
+        d = src / folder / "cases" / "case_000"
+        d.mkdir(parents=True)
+        data = cfg.to_dict(cfg.build(cfg.CrusherConfig, case["data"]))
+        data["numerics"].update(kernel_mode=mode, threads=None)
+        if seed is not None:
+            data["feed"]["seed"] = seed
+        (d / "config_resolved.yaml").write_text(yaml.safe_dump(data))
+        pd.DataFrame([{"stop_reason": stop}]).to_csv(d / "summary.csv", index=False)
+
+    finished("a", cases[0])                       # css 12, seed 1: the same case
+    finished("b", cases[1], seed=7)               # another feed seed
+    finished("c", cases[2], stop="error: breakage cascade")
+    finished("d", cases[3], mode="parallel")      # threaded kernels: other arithmetic
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
+                          text=True).stdout.strip()
+    (src / "README.md").write_text(f"The cases ran with the package at commit {head[:7]}; ")
+    out = tmp_path / "out"
+    rows = reuse_cases.reuse(str(spec), str(src), jobs=os.cpu_count(), out=str(out))
+    assert [r["case"] for r in rows] == [cases[0]["case"]]
+    assert (out / "cases" / cases[0]["case"] / "summary.csv").exists()
+    assert pd.read_csv(out / "reused.csv")["source"].str.endswith("a/cases/case_000").all()
+    # with one job per process on more than one core, auto runs threaded: nothing matches
+    if (os.cpu_count() or 1) > 1:
+        assert reuse_cases.reuse(str(spec), str(src), jobs=1, out=str(tmp_path / "o1")) == []
+    (src / "README.md").write_text("The cases ran with the package at commit 0000000; ")
+    assert reuse_cases.reuse(str(spec), str(src), jobs=os.cpu_count(),
+                             out=str(tmp_path / "o2")) == []

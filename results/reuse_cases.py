@@ -1,0 +1,123 @@
+"""Fill a sweep's output folder with the cases results/fidelity has already run.
+
+    python results/reuse_cases.py css --jobs 2       (results/css from results/fidelity)
+
+A case of configs/sweeps/<name>.yaml is the same case as a finished case of
+results/fidelity when their resolved configurations agree on every key but how the
+kernels are scheduled (numerics.kernel_mode, numerics.threads), and both run the
+serial kernels: the fidelity cases run kernel_mode serial, and a sweep case runs
+serial when its mode is serial, or auto with one thread per process (``--jobs`` as
+many as the cores: sweep.share_cores). Then the two runs are the same arithmetic on
+the same package, and the sweep takes the finished case folder as it is (its
+summary.csv keeps its own wall and CPU time) instead of running it again; `taichi-crusher
+sweep --resume` runs the rest. Only when the source's README names the package commit
+its cases ran with and taichi_crusher/ is the same in this checkout. Writes
+<out>/reused.csv (case, source folder, package commit) and prints one line per case
+reused. Copies nothing into a folder that holds another
+sweep (sweep_resolved.yaml differs) and never overwrites a case folder.
+"""
+import argparse
+import glob
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import pandas as pd
+import yaml
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, ROOT)
+from taichi_crusher import config as cfg, sweep  # noqa: E402
+
+SCHEDULING = ("kernel_mode", "threads")
+
+
+def physics(data):
+    """The resolved configuration without the kernel scheduling keys."""
+    full = cfg.to_dict(cfg.build(cfg.CrusherConfig, data))
+    full["numerics"] = {k: v for k, v in full["numerics"].items() if k not in SCHEDULING}
+    return yaml.safe_dump(full, sort_keys=True)
+
+
+def runs_serial(data):
+    n = cfg.to_dict(cfg.build(cfg.CrusherConfig, data))["numerics"]
+    return n["kernel_mode"] == "serial" or (n["kernel_mode"] == "auto" and n["threads"] == 1)
+
+
+def finished_cases(source):
+    """{physics key: case folder} of the finished, not failed, serial cases under source."""
+    found = {}
+    for path in sorted(glob.glob(os.path.join(source, "*", "cases", "*", "summary.csv"))):
+        folder = os.path.dirname(path)
+        if str(pd.read_csv(path)["stop_reason"].iloc[0]).startswith("error"):
+            continue
+        with open(os.path.join(folder, "config_resolved.yaml")) as fh:
+            data = yaml.safe_load(fh)
+        if runs_serial(data):
+            found.setdefault(physics(data), folder)
+    return found
+
+
+def package_commit(source):
+    """The package commit the source's README says its cases ran with, if taichi_crusher/
+    is the same in this checkout (else None: nothing may be reused)."""
+    path = os.path.join(source, "README.md")
+    text = open(path).read() if os.path.exists(path) else ""
+    m = re.search(r"ran with the package at commit ([0-9a-f]{7,40})", text)
+    if m is None:
+        return None
+    same = subprocess.run(["git", "diff", "--quiet", m.group(1), "--", "taichi_crusher"],
+                          cwd=ROOT, capture_output=True).returncode == 0
+    return m.group(1) if same else None
+
+
+def reuse(sweep_file, source, jobs, out):
+    """Copy into out the cases of sweep_file that source has finished; returns the rows
+    of reused.csv written for this call."""
+    commit = package_commit(source)
+    if commit is None:
+        print(f"{source}: its cases ran with another package than this checkout's (or its "
+              f"README names none): nothing reused")
+        return []
+    sw = sweep.Sweep(sweep_file)
+    marker = os.path.join(out, "sweep_resolved.yaml")
+    if os.path.exists(marker):
+        with open(marker) as fh:
+            if yaml.safe_load(fh) != yaml.safe_load(yaml.safe_dump(sw.resolved(), sort_keys=False)):
+                raise SystemExit(f"{out} holds another sweep: nothing copied")
+    found = finished_cases(source)
+    rows = []
+    for c in sw.cases:
+        data = sweep.share_cores(c["data"], jobs)
+        dest = os.path.join(out, "cases", c["case"])
+        src = found.get(physics(data)) if runs_serial(data) else None
+        if src is None or os.path.exists(dest):
+            continue
+        shutil.copytree(src, dest)
+        rel = os.path.relpath(src, ROOT)
+        rows.append({"case": c["case"], "source": rel, "package_commit": commit})
+        print(f"{c['case']}: reused {rel}")
+    if rows:
+        path = os.path.join(out, "reused.csv")
+        old = pd.read_csv(path) if os.path.exists(path) else pd.DataFrame()
+        pd.concat([old, pd.DataFrame(rows)]).to_csv(path, index=False)
+    return rows
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("name", help="sweep name: configs/sweeps/<name>.yaml -> results/<name>")
+    p.add_argument("--source", default=os.path.join(HERE, "fidelity"))
+    p.add_argument("--jobs", type=int, default=int(os.environ.get("JOBS", "1")),
+                   help="the --jobs the sweep will run with (decides its threads)")
+    p.add_argument("--out", default=None)
+    args = p.parse_args(argv)
+    reuse(os.path.join(ROOT, "configs", "sweeps", f"{args.name}.yaml"), args.source, args.jobs,
+          args.out or os.path.join(HERE, args.name))
+
+
+if __name__ == "__main__":
+    main()

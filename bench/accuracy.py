@@ -97,6 +97,30 @@ def curves(psd):
     return psd.pivot(index="case", columns="sieve_mm", values="product_passing_pct")
 
 
+def fast_preset_line(chosen):
+    """What configs/fast.yaml (the sweeps' base) holds, and whether it is the chosen
+    preset: configs/paper.yaml with that preset's keys set."""
+    import fidelity
+    from taichi_crusher import config as cfg
+
+    def resolved(path, keys=None):
+        data = cfg.to_dict(cfg.load_run_config(path))
+        for key, value in (keys or {}).items():
+            section, name = key.split(".")
+            data[section][name] = value
+        return cfg.to_dict(cfg.build(cfg.CrusherConfig, data))
+
+    paper = os.path.join(ROOT, "configs", "paper.yaml")
+    fast = resolved(os.path.join(ROOT, "configs", "fast.yaml"))
+    same = [name for name, keys in fidelity.PRESETS.items() if resolved(paper, keys) == fast]
+    said = (f"configs/fast.yaml, the base of the sweeps in configs/sweeps/, is "
+            f"configs/paper.yaml with preset {same[0]}'s settings"
+            if same else "configs/fast.yaml is none of the candidate presets")
+    if chosen is None:
+        return said + "."
+    return said + (": the chosen one." if chosen in same else f", not the chosen {chosen}.")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--variants", nargs="+", default=["reference", "E1"], choices=list(VARIANTS))
@@ -215,7 +239,7 @@ def write_readme(args, table):
         verdict = ("The preset is chosen on the effects the sweeps measure, not on this one "
                    f"case ({os.path.relpath(path, ROOT)}, from "
                    f"{os.path.relpath(args.from_fidelity, ROOT)}/README.md): "
-                   + fidelity.choice_text(choice, chosen))
+                   + fidelity.choice_text(choice, chosen) + " " + fast_preset_line(chosen))
     elif len(rec):
         r = rec.iloc[0]
         meets = (r["speedup_cpu"] >= 10 and r["max_passing_error_pct"] <= 2.0

@@ -316,3 +316,15 @@ def test_a_sweep_reuses_only_the_same_case_run_serial_by_this_package(tmp_path):
     (src / "README.md").write_text("The cases ran with the package at commit 0000000; ")
     assert reuse_cases.reuse(str(spec), str(src), jobs=os.cpu_count(),
                              out=str(tmp_path / "o2")) == []
+
+
+def test_the_sweep_base_is_a_judged_preset():
+    """configs/fast.yaml (the base of every batch sweep) is configs/paper.yaml with the
+    settings of one of the presets bench/fidelity.py judges, so the preset choice in
+    results/fidelity applies to it; results/accuracy says which."""
+    accuracy = script("accuracy", ("bench", "accuracy.py"))
+    line = accuracy.fast_preset_line(None)
+    assert "is configs/paper.yaml with preset" in line
+    name = line.split("with preset ")[1].split("'s")[0]
+    assert name in fidelity.PRESETS and name not in ("paper", "paper_freeze")
+    assert accuracy.fast_preset_line(name).endswith(": the chosen one.")

@@ -357,7 +357,7 @@ def summary_lines(eff, mech=None):
     lines.append("")
     if partly and mech is not None and len(mech):
         m = mech[mech["folder"].str.contains("/paper_") & ~mech["folder"].str.contains("freeze")]
-        lines += [f"Why {' and '.join(partly)} move the breakage and the fines but not P50 and "
+        lines += [f"Why {' and '.join(partly)} move{'s' if len(partly) == 1 else ''} the breakage and the fines but not P50 and "
                   f"P80 (section Mechanism): at the paper's fidelity "
                   f"{m['nip_pct'].min():.0f}-{m['nip_pct'].max():.0f} % of the breakages after "
                   f"settling are of balls gripped between mantle and concave. Such a ball reaches "

@@ -336,23 +336,26 @@ def summary_lines(eff, mech=None):
     if paper is None or paper.empty:
         return lines + ["(results/fidelity has no case set at the paper's fidelity)", ""]
     lines += ["At the paper's fidelity (configs/paper.yaml: E = 70 GPa, dt safety 0.2), the two "
-              "extreme settings of each sweep, 3 seeds each (results/fidelity/effects.csv). "
-              "Effect (scatter) per statistic; a statistic counts when it has the paper's sign "
-              "and exceeds the scatter (for m: when it does not move beyond it).", "",
-              "| finding | the paper | change | P50_mm | P80_mm | passing_8mm | passing_finest "
-              "| events | verdict |", "|---|---|---|---|---|---|---|---|---|"]
+              "extreme settings of each sweep (results/fidelity/effects.csv; seeds: finished "
+              "seeds at each setting). Effect (scatter) per statistic; a statistic counts when "
+              "it moves in the paper's direction (for events: more breakage where the paper's "
+              "product is finer) beyond the scatter; for m, when it does not move beyond it.", "",
+              "| finding | the paper | change | seeds | P50_mm | P80_mm | passing_8mm | "
+              "passing_finest | events | verdict |", "|---|---|---|---|---|---|---|---|---|---|"]
     partly = []
     for f, checks in SUMMARY_CHECKS.items():
         if f not in paper.index:
-            lines.append(f"| {f} | {PAPER_SAYS[f]} | - | - | - | - | - | - | not run |")
+            lines.append(f"| {f} | {PAPER_SAYS[f]} | - | - | - | - | - | - | - | not run |")
             continue
         r = paper.loc[f]
         text, _ = plain_verdict(r, checks)
         cells = [f"{r[c]:+.2f} ({r[c + '_scatter']:.2f})" if not np.isnan(r[c]) else "-"
                  for c in ("P50_mm", "P80_mm", "passing_8mm", "passing_finest", "events")]
-        lines.append(f"| {f} | {PAPER_SAYS[f]} | {r['change']} | " + " | ".join(cells) +
+        lines.append(f"| {f} | {PAPER_SAYS[f]} | {r['change']} | {r['seeds']} | " +
+                     " | ".join(cells) +
                      f" | **{text}** |")
-        if text.startswith("partly") and f in ("sigma0", "b"):
+        kept = {c for c, t in plain_verdict(r, checks)[1].items() if t.startswith("reproduced")}
+        if f in ("sigma0", "b") and kept and kept <= {"passing_8mm", "events"}:
             partly.append(f)
     lines.append("")
     if partly and mech is not None and len(mech):

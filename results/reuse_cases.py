@@ -7,8 +7,11 @@ results/fidelity when their resolved configurations agree on every key but how t
 kernels are scheduled (numerics.kernel_mode, numerics.threads), and both run the
 serial kernels: the fidelity cases run kernel_mode serial, and a sweep case runs
 serial when its mode is serial, or auto with one thread per process (``--jobs`` as
-many as the cores: sweep.share_cores). Then the two runs are the same arithmetic on
-the same package, and the sweep takes the finished case folder as it is (its
+many as the cores: sweep.share_cores; with --jobs 1 on 2 cores nothing is reused).
+Then the two runs step the same arithmetic on the same package (the one reduction
+whose order follows the thread setting, the kinetic energy, is a diagnostic and the
+settling test, which could differ only if it fell within round-off of its threshold),
+and the sweep takes the finished case folder as it is (its
 summary.csv keeps its own wall and CPU time) instead of running it again; `taichi-crusher
 sweep --resume` runs the rest. Only when the source's README names the package commit
 its cases ran with and taichi_crusher/ is the same in this checkout. Writes
@@ -43,8 +46,11 @@ def physics(data):
 
 
 def runs_serial(data):
+    """True when the case runs the serial kernels on the CPU throughout (auto on a GPU
+    decides by size instead)."""
     n = cfg.to_dict(cfg.build(cfg.CrusherConfig, data))["numerics"]
-    return n["kernel_mode"] == "serial" or (n["kernel_mode"] == "auto" and n["threads"] == 1)
+    return n["arch"] == "cpu" and (n["kernel_mode"] == "serial" or
+                                   (n["kernel_mode"] == "auto" and n["threads"] == 1))
 
 
 def finished_cases(source):
@@ -56,8 +62,11 @@ def finished_cases(source):
             continue
         with open(os.path.join(folder, "config_resolved.yaml")) as fh:
             data = yaml.safe_load(fh)
-        if runs_serial(data):
-            found.setdefault(physics(data), folder)
+        try:
+            if runs_serial(data):
+                found.setdefault(physics(data), folder)
+        except cfg.ConfigError:           # a case of an older configuration schema
+            continue
     return found
 
 
@@ -103,7 +112,8 @@ def reuse(sweep_file, source, jobs, out):
     if rows:
         path = os.path.join(out, "reused.csv")
         old = pd.read_csv(path) if os.path.exists(path) else pd.DataFrame()
-        pd.concat([old, pd.DataFrame(rows)]).to_csv(path, index=False)
+        both = pd.concat([old, pd.DataFrame(rows)]).drop_duplicates("case", keep="last")
+        both.to_csv(path, index=False)
     return rows
 
 

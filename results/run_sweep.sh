@@ -5,7 +5,8 @@
 # RERUN_NOTE="why" bash results/run_sweep.sh css: resume a sweep whose failed case
 # folders were removed, appending a record of that to its README.
 # Cases that results/fidelity has already run with this package (the same configuration,
-# serial kernels) are copied in first (results/reuse_cases.py; REUSE=0: none).
+# serial kernels) are copied in first (results/reuse_cases.py; REUSE=0: none). That
+# needs JOBS = the number of cores (one thread per case); results/run_all.sh sets it.
 set -e
 name=$1
 jobs=${JOBS:-1}

@@ -4,7 +4,7 @@
 # for the sweeps"; bench/fidelity.py, 3 seeds at each extreme setting of the six
 # sweeps): it keeps every finding that the paper's fidelity shows, with its fines
 # (% passing 8 mm and at the finest sieve) inside the paper's seed ranges at every
-# setting, at 2.4x less CPU time. The softer candidates are faster but make too few
+# setting, at 2.5x less CPU time. The softer candidates are faster but make too few
 # fines: E = 40 GPa (3.8x) at CSS 12 mm and b -1.7, E = 20 (5.8x) and E = 10 (9.5x)
 # at most settings; E = 5 (the old preset, measured at b069ddf) also lost the css,
 # sigma0 and b findings on the fines; a

@@ -2,7 +2,7 @@
 # the paper's chamber (Table 1, CSS 15 mm, 300 rpm) and feed (200 balls of
 # 14-28 mm) with breakage (Table 4 strengths, triple split, expand relaxation),
 # with the sweep preset of configs/fast.yaml: the paper's E = 70 GPa and dt = 0.5
-# of the critical step (2.4x less CPU time than configs/paper.yaml with every finding
+# of the critical step (2.5x less CPU time than configs/paper.yaml with every finding
 # and the fines kept: results/fidelity/). Units as the key names say (mm, deg, rpm, GPa).
 # ParaView snapshots every 0.05 s of simulated time (drop snapshot_every_s: none).
 scene: crusher

@@ -318,13 +318,14 @@ def test_a_sweep_reuses_only_the_same_case_run_serial_by_this_package(tmp_path):
                              out=str(tmp_path / "o2")) == []
 
 
-def test_the_sweep_base_is_a_judged_preset():
+def test_the_sweep_base_is_the_preset_results_fidelity_chose():
     """configs/fast.yaml (the base of every batch sweep) is configs/paper.yaml with the
-    settings of one of the presets bench/fidelity.py judges, so the preset choice in
-    results/fidelity applies to it; results/accuracy says which."""
+    settings of the preset that results/fidelity/preset_choice.csv chose on the findings:
+    the shipped config and the shipped evidence for it agree."""
+    import pandas as pd
     accuracy = script("accuracy", ("bench", "accuracy.py"))
-    line = accuracy.fast_preset_line(None)
-    assert "is configs/paper.yaml with preset" in line
-    name = line.split("with preset ")[1].split("'s")[0]
-    assert name in fidelity.PRESETS and name not in ("paper", "paper_freeze")
-    assert accuracy.fast_preset_line(name).endswith(": the chosen one.")
+    choice = pd.read_csv(os.path.join(ROOT, "results", "fidelity", "preset_choice.csv"))
+    chosen = choice.loc[choice["chosen"].astype(bool), "preset"].tolist()
+    assert len(chosen) == 1, "results/fidelity chose no preset"
+    assert accuracy.fast_preset_line(chosen[0]).endswith(": the chosen one.")
+    assert not accuracy.fast_preset_line(None).startswith("configs/fast.yaml is none")

@@ -1,4 +1,4 @@
-# sweep /work/sw/configs/sweeps/speed.yaml (base /work/sw/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
+# sweep /tmp/runs/sweeps/configs/sweeps/speed.yaml (base /tmp/runs/sweeps/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
 sweep:
   base: ../fast.yaml
   mode: product
@@ -12,6 +12,8 @@ sweep:
   - 1
   - 2
   - 3
+  - 4
+  - 5
   set: {}
 cases:
 - case: case_000
@@ -24,29 +26,53 @@ cases:
   seed: 3
   motion.speed_rpm: 200
 - case: case_003
-  seed: 1
-  motion.speed_rpm: 250
+  seed: 4
+  motion.speed_rpm: 200
 - case: case_004
-  seed: 2
-  motion.speed_rpm: 250
+  seed: 5
+  motion.speed_rpm: 200
 - case: case_005
-  seed: 3
+  seed: 1
   motion.speed_rpm: 250
 - case: case_006
-  seed: 1
-  motion.speed_rpm: 300
+  seed: 2
+  motion.speed_rpm: 250
 - case: case_007
+  seed: 3
+  motion.speed_rpm: 250
+- case: case_008
+  seed: 4
+  motion.speed_rpm: 250
+- case: case_009
+  seed: 5
+  motion.speed_rpm: 250
+- case: case_010
+  seed: 1
+  motion.speed_rpm: 300
+- case: case_011
   seed: 2
   motion.speed_rpm: 300
-- case: case_008
+- case: case_012
   seed: 3
   motion.speed_rpm: 300
-- case: case_009
+- case: case_013
+  seed: 4
+  motion.speed_rpm: 300
+- case: case_014
+  seed: 5
+  motion.speed_rpm: 300
+- case: case_015
   seed: 1
   motion.speed_rpm: 350
-- case: case_010
+- case: case_016
   seed: 2
   motion.speed_rpm: 350
-- case: case_011
+- case: case_017
   seed: 3
+  motion.speed_rpm: 350
+- case: case_018
+  seed: 4
+  motion.speed_rpm: 350
+- case: case_019
+  seed: 5
   motion.speed_rpm: 350

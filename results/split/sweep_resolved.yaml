@@ -1,4 +1,4 @@
-# sweep /work/sw/configs/sweeps/split.yaml (base /work/sw/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
+# sweep /tmp/runs/sweeps/configs/sweeps/split.yaml (base /tmp/runs/sweeps/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
 sweep:
   base: ../fast.yaml
   mode: product
@@ -9,6 +9,9 @@ sweep:
   seeds:
   - 1
   - 2
+  - 3
+  - 4
+  - 5
   set: {}
 cases:
 - case: case_000
@@ -18,8 +21,26 @@ cases:
   seed: 2
   breakage.split: triple
 - case: case_002
+  seed: 3
+  breakage.split: triple
+- case: case_003
+  seed: 4
+  breakage.split: triple
+- case: case_004
+  seed: 5
+  breakage.split: triple
+- case: case_005
   seed: 1
   breakage.split: equal
-- case: case_003
+- case: case_006
   seed: 2
+  breakage.split: equal
+- case: case_007
+  seed: 3
+  breakage.split: equal
+- case: case_008
+  seed: 4
+  breakage.split: equal
+- case: case_009
+  seed: 5
   breakage.split: equal

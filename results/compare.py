@@ -328,9 +328,10 @@ def plain_verdict(row, checks):
         ", ".join(c for c in got if c not in yes), got
 
 
-def summary_lines(eff, mech=None):
+def summary_lines(eff, mech=None, notes=()):
     """The plain account at the top of paper_checks.md: each finding at the paper's
-    fidelity (results/fidelity, preset paper), judged on sizes, fines and events."""
+    fidelity (results/fidelity, preset paper), judged on sizes, fines and events; notes:
+    sentences from the sweeps' sections that qualify a verdict."""
     lines = ["## Which findings this model reproduces", ""]
     paper = eff[eff["preset"] == "paper"].set_index("finding") if eff is not None else None
     if paper is None or paper.empty:
@@ -358,6 +359,7 @@ def summary_lines(eff, mech=None):
         if f in ("sigma0", "b") and kept and kept <= {"passing_8mm", "events"}:
             partly.append(f)
     lines.append("")
+    lines += [f"- {n}" for n in notes] + ([""] if notes else [])
     if partly and mech is not None and len(mech):
         m = mech[mech["folder"].str.contains("/paper_") & ~mech["folder"].str.contains("freeze")]
         lines += [f"Why {' and '.join(partly)} move{'s' if len(partly) == 1 else ''} the breakage and the fines but not P50 and "
@@ -429,6 +431,31 @@ def stiffness_lines(m, events_path=None):
     return lines
 
 
+def split_shape_lines(psd):
+    """The paper's Fig. 15 beyond the fines: the curves above 6 mm nearly overlap, and the
+    equal split's curve drops to almost nothing below about 5 mm. psd: long table with a
+    breakage.split column (finished cases only)."""
+    g = psd.groupby(["breakage.split", "sieve_mm"])["product_passing_pct"]
+    mean, rng = g.mean().unstack(0), (g.max() - g.min()).unstack(0)
+    if not {"triple", "equal"} <= set(mean.columns):
+        return []
+    coarse = mean.index > 6.0
+    diff = (mean["equal"] - mean["triple"])[coarse]
+    at = float(diff.abs().idxmax())
+    noise = float(rng.loc[at, "triple"] + rng.loc[at, "equal"])
+    finest = {k: (float(mean.index[mean[k] > 0].min()) if (mean[k] > 0).any() else np.nan)
+              for k in ("triple", "equal")}
+    return [f"- above 6 mm the mean curves nearly overlap (paper): they differ by at most "
+            f"{abs(diff[at]):.2f} % passing, at {at:g} mm (scatter {noise:.2f}): "
+            f"**{verdict(float(diff[at]), noise, 0)}**",
+            f"- finest sieve with product mass: triple {finest['triple']:g} mm, equal "
+            f"{finest['equal']:g} mm; % passing 5.6 mm: triple {mean.loc[5.6, 'triple']:.2f}, "
+            f"equal {mean.loc[5.6, 'equal']:.2f} (paper: the equal split's curve drops at "
+            f"about 5 mm, few fines)" if 5.6 in mean.index else
+            f"- finest sieve with product mass: triple {finest['triple']:g} mm, equal "
+            f"{finest['equal']:g} mm", ""]
+
+
 def main():
     lines = ["# The sweeps against the paper's findings", "",
              "Written by `python results/compare.py` from the sweep tables in this folder; "
@@ -437,10 +464,7 @@ def main():
              "the two settings compared; an effect counts as reproduced when it has the paper's "
              "sign and is larger than that scatter. Runs that failed (stopped with an "
              "error) are counted in 'failed' and left out of the statistics.", ""]
-    eff_path = os.path.join(HERE, "fidelity", "effects.csv")
-    mech_path = os.path.join(HERE, "fidelity", "mechanism.csv")
-    lines.extend(summary_lines(pd.read_csv(eff_path) if os.path.exists(eff_path) else None,
-                               pd.read_csv(mech_path) if os.path.exists(mech_path) else None))
+    at, notes = len(lines), []
 
     def section(title, name, axis, checks):
         data = load(name)
@@ -469,17 +493,23 @@ def main():
              ("P80 falls from 200 to 350 rpm", "P80_mm", 200, 350, -1),
              ("more breakage at 350 rpm", "breakage_events", 200, 350, +1)])
     section("Split (Fig. 15): equal split, far fewer fines", "split", "breakage.split",
-            [("fewer fines (passing 8 mm; nothing passes 5.6 mm in these runs) with the "
-              "equal split", "passing_8mm", "triple", "equal", -1)])
+            [("fewer fines (passing 8 mm) with the equal split", "passing_8mm", "triple",
+              "equal", -1)])
     data = load("split")
     if data is not None:
         s, psd = data
         done = s[~sweep.failed(s)]
-        coarse = psd[psd["sieve_mm"] > 6.0].merge(done[["case", "breakage.split"]], on="case")
-        m = coarse.groupby(["breakage.split", "sieve_mm"])["product_passing_pct"].mean().unstack(0)
-        lines.extend([f"- above 6 mm the mean curves differ by at most "
-                      f"{float(np.nanmax(np.abs(m['triple'] - m['equal']))):.2f} % passing "
-                      f"(paper: nearly overlap)", ""])
+        shape = split_shape_lines(psd[psd["case"].isin(done["case"])]
+                                  .merge(done[["case", "breakage.split"]], on="case"))
+        lines.extend(shape)
+        if shape and "not reproduced" in shape[0]:
+            gap = re.search(r"at most ([0-9.]+) % passing, at ([0-9.]+) mm \(scatter ([0-9.]+)\)",
+                            shape[0])
+            notes.append(f"split, beyond the fines (5-seed sweep, section Split): the paper's "
+                         f"curves above 6 mm nearly overlap; here they part by up to "
+                         f"{gap.group(1)} % passing at {gap.group(2)} mm (scatter "
+                         f"{gap.group(3)}): the two products differ in the middle of the curve, "
+                         f"not only in the fines.")
     section("sigma0 (Fig. 17): 10 and 20 MPa close; 0.8 finer; 80 coarser", "sigma0",
             "breakage.sigma0_ref_mpa",
             [("0.8 MPa finer than 10 MPa", "P50_mm", 10.0, 0.8, -1),
@@ -496,6 +526,11 @@ def main():
     lines.extend(ranking_lines({name: load(name) for _, name, *_ in PAPER_RANKING}))
     lines.extend(fidelity_lines())
     lines.extend(mechanism_lines())
+    eff_path = os.path.join(HERE, "fidelity", "effects.csv")
+    mech_path = os.path.join(HERE, "fidelity", "mechanism.csv")
+    lines[at:at] = summary_lines(pd.read_csv(eff_path) if os.path.exists(eff_path) else None,
+                                 pd.read_csv(mech_path) if os.path.exists(mech_path) else None,
+                                 notes)
     path = os.path.join(HERE, "paper_checks.md")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")

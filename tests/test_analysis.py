@@ -329,3 +329,25 @@ def test_the_sweep_base_is_the_preset_results_fidelity_chose():
     assert len(chosen) == 1, "results/fidelity chose no preset"
     assert accuracy.fast_preset_line(chosen[0]).endswith(": the chosen one.")
     assert not accuracy.fast_preset_line(None).startswith("configs/fast.yaml is none")
+
+
+def test_the_split_curves_above_6_mm_are_judged_against_their_scatter():
+    """Fig. 15: the curves above 6 mm nearly overlap. Two seeds per split; a gap at
+    13.2 mm beyond the seed ranges is 'not reproduced', one inside them 'reproduced'."""
+    import pandas as pd
+
+    def psd(gap):
+        rows = []
+        for split, shift in (("triple", 0.0), ("equal", gap)):
+            for seed, jitter in ((1, 0.0), (2, 1.0)):
+                for sieve, base in ((5.6, 0.3), (13.2, 20.0), (16.0, 47.0)):
+                    p = 0.0 if split == "equal" and sieve < 6 else base - shift * (sieve == 13.2)
+                    rows.append({"case": f"{split}{seed}", "breakage.split": split,
+                                 "sieve_mm": sieve, "product_passing_pct": p + jitter})
+        return pd.DataFrame(rows)
+
+    far = compare.split_shape_lines(psd(18.0))
+    assert "at most 18.00 % passing, at 13.2 mm (scatter 2.00)" in far[0]
+    assert "**not reproduced" in far[0]
+    assert "**reproduced" in compare.split_shape_lines(psd(1.5))[0]
+    assert "% passing 5.6 mm: triple 0.80, equal 0.50" in far[1]

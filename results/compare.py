@@ -456,6 +456,27 @@ def split_shape_lines(psd):
             f"{finest['equal']:g} mm", ""]
 
 
+def split_pieces_sentence(oss):
+    """Why the split curves part above 6 mm: the pieces one split makes of the median
+    ball broken in the nip (results/fidelity/mechanism_events.csv), by mass fraction;
+    oss: the open side setting the sweep measured (mm)."""
+    path = os.path.join(HERE, "fidelity", "mechanism_events.csv")
+    if not os.path.exists(path):
+        return ""
+    e = pd.read_csv(path)
+    e = e[(e["where"] == "nip") & ~e["settling"].astype(bool)]
+    if e.empty:
+        return ""
+    d = float(e["diameter_mm"].median())
+    triple = ", ".join(f"{d * f ** (1 / 3):.1f}" for f in (0.6, 0.3, 0.1))
+    return (f" One split of the median ball broken in the nip ({d:.1f} mm, over every "
+            f"results/fidelity case set) gives pieces of {triple} mm when triple and two of "
+            f"{d * 0.5 ** (1 / 3):.1f} mm when equal: the triple split puts mass below 13 mm at "
+            f"once, while the equal split's pieces need a second breakage to get there "
+            f"(the open side setting measured in the split sweep is {oss:.1f} mm, so pieces of "
+            f"{d * 0.5 ** (1 / 3):.0f} mm can leave without it).")
+
+
 def main():
     lines = ["# The sweeps against the paper's findings", "",
              "Written by `python results/compare.py` from the sweep tables in this folder; "
@@ -509,7 +530,8 @@ def main():
                          f"curves above 6 mm nearly overlap; here they part by up to "
                          f"{gap.group(1)} % passing at {gap.group(2)} mm (scatter "
                          f"{gap.group(3)}): the two products differ in the middle of the curve, "
-                         f"not only in the fines.")
+                         f"not only in the fines." +
+                         split_pieces_sentence(float(done["oss_measured_mm"].mean())))
     section("sigma0 (Fig. 17): 10 and 20 MPa close; 0.8 finer; 80 coarser", "sigma0",
             "breakage.sigma0_ref_mpa",
             [("0.8 MPa finer than 10 MPa", "P50_mm", 10.0, 0.8, -1),

@@ -1,4 +1,4 @@
-# sweep /work/sw/configs/sweeps/size_exponent.yaml (base /work/sw/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
+# sweep /tmp/runs/sweeps/configs/sweeps/size_exponent.yaml (base /tmp/runs/sweeps/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
 sweep:
   base: ../fast.yaml
   mode: product
@@ -10,6 +10,9 @@ sweep:
   seeds:
   - 1
   - 2
+  - 3
+  - 4
+  - 5
   set: {}
 cases:
 - case: case_000
@@ -19,14 +22,41 @@ cases:
   seed: 2
   breakage.size_exponent_b: -0.5
 - case: case_002
+  seed: 3
+  breakage.size_exponent_b: -0.5
+- case: case_003
+  seed: 4
+  breakage.size_exponent_b: -0.5
+- case: case_004
+  seed: 5
+  breakage.size_exponent_b: -0.5
+- case: case_005
   seed: 1
   breakage.size_exponent_b: -1.1
-- case: case_003
+- case: case_006
   seed: 2
   breakage.size_exponent_b: -1.1
-- case: case_004
+- case: case_007
+  seed: 3
+  breakage.size_exponent_b: -1.1
+- case: case_008
+  seed: 4
+  breakage.size_exponent_b: -1.1
+- case: case_009
+  seed: 5
+  breakage.size_exponent_b: -1.1
+- case: case_010
   seed: 1
   breakage.size_exponent_b: -1.7
-- case: case_005
+- case: case_011
   seed: 2
+  breakage.size_exponent_b: -1.7
+- case: case_012
+  seed: 3
+  breakage.size_exponent_b: -1.7
+- case: case_013
+  seed: 4
+  breakage.size_exponent_b: -1.7
+- case: case_014
+  seed: 5
   breakage.size_exponent_b: -1.7

@@ -190,8 +190,8 @@ def ranking_lines(loaded):
     stale = [sweep_name for _, sweep_name, *_ in PAPER_RANKING
              if sweep_name in loaded and loaded[sweep_name] is not None and staleness(sweep_name)]
     if stale:
-        lines += [f"**Mixed commits:** results/{', results/'.join(stale)} made by another "
-                  f"package than this checkout's (see their sections): this ranking is "
+        lines += [f"**Mixed commits:** made by another package than this checkout's: "
+                  f"results/{', results/'.join(stale)} (see their sections). This ranking is "
                   f"provisional until they are rerun.", ""]
     head = "| statistic | " + " | ".join(n for n, *_ in PAPER_RANKING) + " | order found | verdict |"
     lines += [head, "|" + "---|" * (len(PAPER_RANKING) + 3)]

@@ -19,9 +19,14 @@ feed:
   d_min_mm: 14.0
   d_max_mm: 28.0
   seed: 1
+  mode: batch
+  choke_level_mm: 80.0
+  top_up_every_s: 0.01
+  psd_sizes_mm: null
+  psd_passing_pct: null
 material:
   density: 2650.0
-  youngs_modulus_gpa: 5.0
+  youngs_modulus_gpa: 70.0
   stiffness_ratio: 1.0
 contact:
   damping_ratio: 0.11
@@ -43,6 +48,7 @@ breakage:
   freeze_energy_tolerance: 1.0
   grow_speed_m_s: 0.5
   seed: 7
+  max_events: null
 numerics:
   dt: null
   dt_safety: 0.5
@@ -83,3 +89,7 @@ output:
   - 26.5
   - 31.5
   snapshot_every_s: 0.05
+steady:
+  batch_gyrations: 1
+  min_batches: 10
+  window_gyrations: 20

@@ -106,8 +106,7 @@ def fast_preset_line(chosen):
     def resolved(path, keys=None):
         data = cfg.to_dict(cfg.load_run_config(path))
         for key, value in (keys or {}).items():
-            section, name = key.split(".")
-            data[section][name] = value
+            sweep._set_dotted(data, key, value, path)
         return cfg.to_dict(cfg.build(cfg.CrusherConfig, data))
 
     paper = os.path.join(ROOT, "configs", "paper.yaml")

@@ -355,13 +355,13 @@ def summary_lines(eff, mech=None, notes=()):
             lines.append(f"| {f} | {PAPER_SAYS[f]} | - | - | - | - | - | - | - | not run |")
             continue
         r = paper.loc[f]
-        text, _ = plain_verdict(r, checks)
+        text, got = plain_verdict(r, checks)
         cells = [f"{r[c]:+.2f} ({r[c + '_scatter']:.2f})" if not np.isnan(r[c]) else "-"
                  for c in ("P50_mm", "P80_mm", "passing_8mm", "passing_finest", "events")]
         lines.append(f"| {f} | {PAPER_SAYS[f]} | {r['change']} | {r['seeds']} | " +
                      " | ".join(cells) +
                      f" | **{text}** |")
-        kept = {c for c, t in plain_verdict(r, checks)[1].items() if t.startswith("reproduced")}
+        kept = {c for c, t in got.items() if t.startswith("reproduced")}
         if f in ("sigma0", "b") and kept and kept <= {"passing_8mm", "events"}:
             partly.append(f)
     lines.append("")
@@ -440,26 +440,28 @@ def stiffness_lines(m, events_path=None):
 def split_shape_lines(psd):
     """The paper's Fig. 15 beyond the fines: the curves above 6 mm nearly overlap, and the
     equal split's curve drops to almost nothing below about 5 mm. psd: long table with a
-    breakage.split column (finished cases only)."""
+    breakage.split column (finished cases only). Returns (lines, gap): gap is the largest
+    difference above 6 mm as (|difference|, sieve, scatter, verdict), None without both."""
     g = psd.groupby(["breakage.split", "sieve_mm"])["product_passing_pct"]
     mean, rng = g.mean().unstack(0), (g.max() - g.min()).unstack(0)
     if not {"triple", "equal"} <= set(mean.columns):
-        return []
+        return [], None
     coarse = mean.index > 6.0
     diff = (mean["equal"] - mean["triple"])[coarse]
     at = float(diff.abs().idxmax())
     noise = float(rng.loc[at, "triple"] + rng.loc[at, "equal"])
+    gap = (abs(float(diff[at])), at, noise, verdict(float(diff[at]), noise, 0))
     finest = {k: (float(mean.index[mean[k] > 0].min()) if (mean[k] > 0).any() else np.nan)
               for k in ("triple", "equal")}
+    fines = (f"- finest sieve with product mass: triple {finest['triple']:g} mm, equal "
+             f"{finest['equal']:g} mm")
+    if 5.6 in mean.index:
+        fines += (f"; % passing 5.6 mm: triple {mean.loc[5.6, 'triple']:.2f}, equal "
+                  f"{mean.loc[5.6, 'equal']:.2f} (paper: the equal split's curve drops at "
+                  f"about 5 mm, few fines)")
     return [f"- above 6 mm the mean curves nearly overlap (paper): they differ by at most "
-            f"{abs(diff[at]):.2f} % passing, at {at:g} mm (scatter {noise:.2f}): "
-            f"**{verdict(float(diff[at]), noise, 0)}**",
-            f"- finest sieve with product mass: triple {finest['triple']:g} mm, equal "
-            f"{finest['equal']:g} mm; % passing 5.6 mm: triple {mean.loc[5.6, 'triple']:.2f}, "
-            f"equal {mean.loc[5.6, 'equal']:.2f} (paper: the equal split's curve drops at "
-            f"about 5 mm, few fines)" if 5.6 in mean.index else
-            f"- finest sieve with product mass: triple {finest['triple']:g} mm, equal "
-            f"{finest['equal']:g} mm", ""]
+            f"{gap[0]:.2f} % passing, at {at:g} mm (scatter {noise:.2f}): **{gap[3]}**",
+            fines, ""], gap
 
 
 def split_pieces_sentence(oss):
@@ -526,16 +528,14 @@ def main():
     if data is not None:
         s, psd = data
         done = s[~sweep.failed(s)]
-        shape = split_shape_lines(psd[psd["case"].isin(done["case"])]
-                                  .merge(done[["case", "breakage.split"]], on="case"))
+        shape, gap = split_shape_lines(psd[psd["case"].isin(done["case"])]
+                                       .merge(done[["case", "breakage.split"]], on="case"))
         lines.extend(shape)
-        if shape and "not reproduced" in shape[0]:
-            gap = re.search(r"at most ([0-9.]+) % passing, at ([0-9.]+) mm \(scatter ([0-9.]+)\)",
-                            shape[0])
+        if gap is not None and gap[3].startswith("not reproduced"):
             notes.append(f"split, beyond the fines (5-seed sweep, section Split): the paper's "
                          f"curves above 6 mm nearly overlap; here they part by up to "
-                         f"{gap.group(1)} % passing at {gap.group(2)} mm (scatter "
-                         f"{gap.group(3)}): the two products differ in the middle of the curve, "
+                         f"{gap[0]:.2f} % passing at {gap[1]:g} mm (scatter "
+                         f"{gap[2]:.2f}): the two products differ in the middle of the curve, "
                          f"not only in the fines." +
                          split_pieces_sentence(float(done["oss_measured_mm"].mean())))
     section("sigma0 (Fig. 17): 10 and 20 MPa close; 0.8 finer; 80 coarser", "sigma0",

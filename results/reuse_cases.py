@@ -38,19 +38,17 @@ from taichi_crusher import config as cfg, sweep  # noqa: E402
 SCHEDULING = ("kernel_mode", "threads")
 
 
-def physics(data):
-    """The resolved configuration without the kernel scheduling keys."""
+def serial_physics(data):
+    """The resolved configuration without the kernel scheduling keys, as a comparable
+    string; None unless the case runs the serial kernels on the CPU throughout (auto on a
+    GPU decides by size instead)."""
     full = cfg.to_dict(cfg.build(cfg.CrusherConfig, data))
-    full["numerics"] = {k: v for k, v in full["numerics"].items() if k not in SCHEDULING}
+    n = full["numerics"]
+    if not (n["arch"] == "cpu" and (n["kernel_mode"] == "serial" or
+                                    (n["kernel_mode"] == "auto" and n["threads"] == 1))):
+        return None
+    full["numerics"] = {k: v for k, v in n.items() if k not in SCHEDULING}
     return yaml.safe_dump(full, sort_keys=True)
-
-
-def runs_serial(data):
-    """True when the case runs the serial kernels on the CPU throughout (auto on a GPU
-    decides by size instead)."""
-    n = cfg.to_dict(cfg.build(cfg.CrusherConfig, data))["numerics"]
-    return n["arch"] == "cpu" and (n["kernel_mode"] == "serial" or
-                                   (n["kernel_mode"] == "auto" and n["threads"] == 1))
 
 
 def finished_cases(source):
@@ -63,10 +61,11 @@ def finished_cases(source):
         with open(os.path.join(folder, "config_resolved.yaml")) as fh:
             data = yaml.safe_load(fh)
         try:
-            if runs_serial(data):
-                found.setdefault(physics(data), folder)
+            key = serial_physics(data)
         except cfg.ConfigError:           # a case of an older configuration schema
             continue
+        if key is not None:
+            found.setdefault(key, folder)
     return found
 
 
@@ -100,9 +99,9 @@ def reuse(sweep_file, source, jobs, out):
     found = finished_cases(source)
     rows = []
     for c in sw.cases:
-        data = sweep.share_cores(c["data"], jobs)
+        key = serial_physics(sweep.share_cores(c["data"], jobs))
         dest = os.path.join(out, "cases", c["case"])
-        src = found.get(physics(data)) if runs_serial(data) else None
+        src = found.get(key) if key is not None else None
         if src is None or os.path.exists(dest):
             continue
         shutil.copytree(src, dest)

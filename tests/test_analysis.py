@@ -346,8 +346,9 @@ def test_the_split_curves_above_6_mm_are_judged_against_their_scatter():
                                  "sieve_mm": sieve, "product_passing_pct": p + jitter})
         return pd.DataFrame(rows)
 
-    far = compare.split_shape_lines(psd(18.0))
+    far, gap = compare.split_shape_lines(psd(18.0))
     assert "at most 18.00 % passing, at 13.2 mm (scatter 2.00)" in far[0]
     assert "**not reproduced" in far[0]
-    assert "**reproduced" in compare.split_shape_lines(psd(1.5))[0]
+    assert gap[:3] == pytest.approx((18.0, 13.2, 2.0))
+    assert "**reproduced" in compare.split_shape_lines(psd(1.5))[0][0]
     assert "% passing 5.6 mm: triple 0.80, equal 0.50" in far[1]

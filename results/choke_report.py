@@ -25,9 +25,15 @@ from relaxation import md  # noqa: E402  (the markdown table writer of the bench
 from taichi_crusher.io import write_csv, write_text  # noqa: E402
 
 STATS = ("capacity_t_h", "capacity_ci_t_h", "P80_mm", "P50_mm", "mantle_power_kw",
-         "specific_energy_kwh_t", "holdup_kg", "events_per_t", "wall_time_s")
+         "specific_energy_kwh_t", "holdup_kg", "events_per_t", "wall_time_s", "cpu_time_s")
 SWEEPS = (("speed", "motion.speed_rpm", "eccentric speed (rpm)"),
           ("css", "geometry.css_mm", "CSS (mm)"))
+# What configs/sweeps/choke_stiffness.yaml (E = 70 GPa) is held against the speed
+# sweep's E = 5 GPa cases on: (column, label)
+STIFFNESS_STATS = (("capacity_t_h", "capacity (t/h)"), ("mantle_power_kw", "power (kW)"),
+                   ("specific_energy_kwh_t", "kWh/t"), ("holdup_kg", "hold-up (kg)"),
+                   ("P80_mm", "P80 (mm)"), ("P50_mm", "P50 (mm)"),
+                   ("events_per_t", "events per t"))
 
 
 def by_setting(summary, axis):
@@ -97,6 +103,53 @@ def trend(t, stat, axis, what):
 def trend_with_unit(t, stat, axis, what, unit):
     text = trend(t, stat, axis, what)
     return text if "fewer than" in text else text.replace(" from ", f" {unit} from ", 1)
+
+
+def stiffness_check(stiff, soft, axis="motion.speed_rpm"):
+    """The stiff runs (one seed per setting) against the soft sweep's seeds at the same
+    settings. A stiff value agrees when it lies within the soft seeds' span widened by
+    that span's width on each side (the combined-range rule of results/fidelity, taking
+    the stiff run to scatter as the soft seeds do). The trend from the lowest to the
+    highest setting is kept when it has the same sign at both stiffnesses. Returns
+    (table, lines)."""
+    stiff = stiff[stiff["stop_reason"].astype(str).eq("steady state measured")]
+    settings = sorted(set(stiff[axis]) & set(soft[axis]))
+    rows = []
+    for value in settings:
+        row = {axis: value}
+        for stat, _ in STIFFNESS_STATS:
+            hard = float(stiff.loc[stiff[axis] == value, stat].mean())
+            row[f"{stat}_E70"] = hard
+            row[f"{stat}_E5_mean"] = soft[stat][soft[axis] == value].iloc[0]
+            lo = soft[f"{stat}_min"][soft[axis] == value].iloc[0]
+            hi = soft[f"{stat}_max"][soft[axis] == value].iloc[0]
+            row[f"{stat}_E5_min"], row[f"{stat}_E5_max"] = lo, hi
+            row[f"{stat}_agrees"] = bool(lo - (hi - lo) <= hard <= hi + (hi - lo))
+        row["cpu_ratio"] = (float(stiff.loc[stiff[axis] == value, "cpu_time_s"].mean())
+                            / soft["cpu_time_s"][soft[axis] == value].iloc[0]
+                            if "cpu_time_s" in soft and "cpu_time_s" in stiff else np.nan)
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    if len(table) < 1:
+        return table, ["(no steady stiff run at a setting the soft sweep measured)"]
+    lines = []
+    for _, r in table.iterrows():
+        parts = [f"{label} {r[f'{stat}_E70']:.3g} against {r[f'{stat}_E5_mean']:.3g} "
+                 f"[{r[f'{stat}_E5_min']:.3g}, {r[f'{stat}_E5_max']:.3g}]"
+                 + ("" if r[f"{stat}_agrees"] else " (DIFFERS)")
+                 for stat, label in STIFFNESS_STATS]
+        lines.append(f"- {r[axis]:g}: " + "; ".join(parts)
+                     + f"; CPU time {r['cpu_ratio']:.2f}x.")
+    if len(table) >= 2:
+        first, last = table.iloc[0], table.iloc[-1]
+        for stat, label in STIFFNESS_STATS:
+            hard = last[f"{stat}_E70"] - first[f"{stat}_E70"]
+            soft_d = last[f"{stat}_E5_mean"] - first[f"{stat}_E5_mean"]
+            same = np.sign(hard) == np.sign(soft_d)
+            lines.append(f"- {label} from {first[axis]:g} to {last[axis]:g}: {hard:+.3g} at "
+                         f"E = 70 GPa, {soft_d:+.3g} at E = 5 GPa: "
+                         + ("same sign" if same else "OPPOSITE SIGN"))
+    return table, lines
 
 
 def plot(tables, path):
@@ -172,6 +225,21 @@ def main():
                   ""]
     if tables:
         plot(tables, os.path.join(out, "choke.png"))
+    path = os.path.join(out, "stiffness", "summary.csv")
+    if "speed" in found and os.path.exists(path):
+        soft = next(t for name, _, _, t in tables if name == "speed")
+        table, check = stiffness_check(pd.read_csv(path), soft)
+        write_csv(table, os.path.join(out, "stiffness_check.csv"))
+    else:
+        check = [f"(not run: {path} or the speed sweep is missing)"]
+    lines += ["## The choke preset's stiffness: E = 5 GPa against 70 GPa", "",
+              "configs/choke.yaml runs at E = 5 GPa; the batch sweeps run at E = 70 GPa "
+              "(configs/fast.yaml, chosen in results/fidelity on every finding). "
+              "configs/sweeps/choke_stiffness.yaml runs the speed sweep's two extreme speeds "
+              "at E = 70 GPa (seed 1) to measure what the softer rock changes. Each line: "
+              "the E = 70 value against the E = 5 mean [seed min, max]; DIFFERS where it lies "
+              "outside that span widened by its width on each side (stiffness_check.csv).",
+              ""] + check + [""]
     run_md = os.path.join(out, "run.md")
     head = open(run_md).read().rstrip() + "\n\n" if os.path.exists(run_md) else ""
     text = "\n".join(

@@ -1,8 +1,10 @@
 #!/bin/bash
-# The choke-fed capacity sweeps of issue 17 into results/choke/speed and results/choke/css
-# (configs/sweeps/choke_speed.yaml, choke_css.yaml; resumable), then results/choke/README.md
+# The choke-fed capacity sweeps of issue 17 into results/choke/speed, results/choke/css
+# and results/choke/stiffness (configs/sweeps/choke_speed.yaml, choke_css.yaml,
+# choke_stiffness.yaml: the preset's E = 5 GPa checked at 70; resumable), then results/choke/README.md
 # and choke.png (results/choke_report.py). Refuses uncommitted package or config changes.
 #   JOBS=2 bash results/run_choke.sh
+# Per-case wall and CPU times are in each sweep's summary.csv (settings_*.csv: means).
 set -e
 . "$(dirname "$0")/committed.sh"
 jobs=${JOBS:-2}
@@ -10,7 +12,7 @@ out=$here/results/choke
 mkdir -p "$out"
 commit=$(git -C "$here" rev-parse --short HEAD)
 : > "$out/run.md.new"
-for s in ${SWEEPS:-speed css}; do
+for s in ${SWEEPS:-speed css stiffness}; do
   start=$(date +%s)
   "$py" -m taichi_crusher.cli sweep "$here/configs/sweeps/choke_$s.yaml" --out "$out/$s" \
       --jobs "$jobs" --quiet --resume > "$out/$s.log" 2>&1 || status=$?
@@ -18,5 +20,8 @@ for s in ${SWEEPS:-speed css}; do
   echo "- \`taichi-crusher sweep configs/sweeps/choke_$s.yaml --out results/choke/$s --jobs $jobs --resume\`: commit $commit, $((end - start)) s wall for this call (exit status ${status:-0}), on $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)." >> "$out/run.md.new"
   rm -f "$out/$s.log"
 done
+# RUN_NOTE="how": for cases run before this call by other means (the same run_case of
+# taichi_crusher.sweep, one thread each), recorded under the calls
+[ -n "$RUN_NOTE" ] && { echo; echo "$RUN_NOTE"; } >> "$out/run.md.new"
 mv "$out/run.md.new" "$out/run.md"
 "$py" "$here/results/choke_report.py" "$out" > /dev/null

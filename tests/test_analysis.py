@@ -352,3 +352,28 @@ def test_the_split_curves_above_6_mm_are_judged_against_their_scatter():
     assert gap[:3] == pytest.approx((18.0, 13.2, 2.0))
     assert "**reproduced" in compare.split_shape_lines(psd(1.5))[0][0]
     assert "% passing 5.6 mm: triple 0.80, equal 0.50" in far[1]
+
+
+def test_choke_stiffness_check_flags_a_stiff_run_outside_the_soft_scatter():
+    """One E = 70 run per speed against the E = 5 seeds: agreement within the soft span
+    widened by its width, and the trend's sign from the lowest to the highest speed."""
+    import pandas as pd
+    soft = choke_summary([10.0, 14.0, 12.0, 9.0], [20.0, 19.0, 18.0, 17.0])
+    stiff = pd.DataFrame([
+        {"motion.speed_rpm": 150, "seed": 1, "stop_reason": "steady state measured",
+         **{stat: 1.0 for stat in choke_report.STATS}, "capacity_t_h": 10.5, "P80_mm": 20.0},
+        {"motion.speed_rpm": 450, "seed": 1, "stop_reason": "steady state measured",
+         **{stat: 1.0 for stat in choke_report.STATS}, "capacity_t_h": 9.0, "P80_mm": 21.0},
+        {"motion.speed_rpm": 250, "seed": 1, "stop_reason": "time limit",
+         **{stat: 1.0 for stat in choke_report.STATS}, "capacity_t_h": 99.0, "P80_mm": 99.0}])
+    table, lines = choke_report.stiffness_check(stiff, soft)
+    assert table["motion.speed_rpm"].tolist() == [150, 450]     # the unsteady run is left out
+    # 150 rpm: soft seeds 9.8-10.2 t/h, span 0.4 -> agree within [9.4, 10.6]
+    assert table["capacity_t_h_agrees"].tolist() == [True, True]
+    # 450 rpm: soft P80 16.8-17.2 -> 21 lies outside [16.4, 17.6]
+    assert table["P80_mm_agrees"].tolist() == [True, False]
+    assert "(DIFFERS)" in lines[1] and "(DIFFERS)" not in lines[0]
+    assert any(ln.startswith("- capacity (t/h) from 150 to 450: -1.5") and "same sign" in ln
+               for ln in lines)
+    assert any(ln.startswith("- P80 (mm) from 150 to 450: +1") and "OPPOSITE SIGN" in ln
+               for ln in lines)

@@ -1,0 +1,11 @@
+# Does the choke preset's E = 5 GPa (configs/choke.yaml) keep what the choke sweeps
+# measure? The speed sweep's two extreme speeds at the batch sweeps' preset stiffness
+# (E = 70 GPa, configs/fast.yaml; dt 0.5 of the critical step as in choke.yaml), seed 1,
+# against the same cases at E = 5 GPa (results/choke/speed, seeds 1-3):
+# results/choke_report.py compares capacity, power, hold-up and P80 (issue 17).
+# About 3.7x the steps of an E = 5 case: 25-50 minutes each on one core.
+base: ../choke.yaml
+axes:
+  motion.speed_rpm: [150, 500]
+seeds: [1]
+set: {material.youngs_modulus_gpa: 70.0, stop.time_s: 20.0}

@@ -33,6 +33,7 @@ import yaml
 from taichi_crusher import psd as stats, sweep
 from taichi_crusher.io import write_csv, write_text
 import mechanism
+import relaxation
 from relaxation import md
 from throughput import commit as this_commit
 from throughput import machine
@@ -152,6 +153,49 @@ def cases(out, preset, finding, which, finest):
                          events=r["breakage_events"], cpu_s=r["cpu_time_s"],
                          wall_s=r["wall_time_s"]))
     return pd.DataFrame(rows)
+
+
+FREEZE_COLS = ["set", "seed", "outcome", "mantle_s", "events", "freezes", "relaxed", "jammed",
+               "cycle_cap", "first_unrelaxed_s", "freeze_wall_share", "cpu_s"]
+
+
+def freeze_table(out, done):
+    """One row per case of the paper_freeze case sets: how it ended ('cascade' when it
+    stopped at breakage.max_events), when (mantle_s: simulated time after the mantle
+    started) and what its freezes did (bench/relaxation.py freeze_cases)."""
+    frames = []
+    for name in dict.fromkeys(os.path.basename(case_folder(out, pr, f, w))
+                              for pr, f, w in done if pr == "paper_freeze"):
+        s = relaxation.load_summary(out, name)
+        t = relaxation.freeze_cases(out, name)
+        stop = s["stop_reason"].astype(str)
+        t["outcome"] = np.where(stop.str.contains("breakage cascade"), "cascade",
+                                np.where(stop.str.startswith("error"), stop.str[:60],
+                                         "finished"))
+        t["mantle_s"] = s["mantle_time_s"].to_numpy()
+        t["first_unrelaxed_s"] = t["first_unrelaxed_s"] - (s["simulated_time_s"]
+                                                           - s["mantle_time_s"]).to_numpy()
+        frames.append(t.assign(set=name))
+    return pd.concat(frames, ignore_index=True)[FREEZE_COLS] if frames else pd.DataFrame()
+
+
+def freeze_text(t):
+    """What the freeze cases did, in one paragraph computed from freeze_table."""
+    if not len(t):
+        return "not run"
+    casc = t[t["outcome"] == "cascade"]
+    text = (f"{len(casc)} of {len(t)} cases stopped in a breakage cascade (more than "
+            f"breakage.max_events = {PRESETS['paper_freeze']['breakage.max_events']} events)")
+    if len(casc):
+        text += (f", {casc['mantle_s'].min():.3f}-{casc['mantle_s'].max():.3f} s after the "
+                 f"mantle started (a batch takes about 1 s to pass), "
+                 f"{int(casc['events'].min())}-{int(casc['events'].max())} events; their "
+                 f"first freeze that did not relax, {np.nanmin(casc['first_unrelaxed_s']):.3f}-"
+                 f"{np.nanmax(casc['first_unrelaxed_s']):.3f} s after the mantle started")
+    done = t[t["outcome"] == "finished"]
+    text += f"; {len(done)} finished" + (
+        f" ({', '.join(sorted(set(done['set'])))})" if len(done) else "") + "."
+    return text
 
 
 def spread(values):
@@ -378,6 +422,9 @@ def main():
     write_csv(pd.concat(mech_events, ignore_index=True),
               os.path.join(args.out, "mechanism_events.csv"))
     write_csv(table, os.path.join(args.out, "cases.csv"))
+    frz = freeze_table(args.out, done)
+    if len(frz):
+        write_csv(frz, os.path.join(args.out, "freeze_cases.csv"))
     write_csv(eff, os.path.join(args.out, "effects.csv"))
     write_csv(ver, os.path.join(args.out, "verdicts.csv"))
     write_csv(lev, os.path.join(args.out, "levels.csv"))
@@ -414,6 +461,18 @@ passing_finest at {args.finest_mm} mm.
 {md(eff, cols)}
 
 effects.png: the same effects as bars, one per preset, error bar = scatter.
+
+## The paper's freeze (paper_freeze), case by case
+
+configs/paper.yaml with breakage.relaxation: freeze (docs/breakage.md: time stopped, the
+unbroken balls held still while the fragments' overlaps relax, then everything restored),
+the strength settings only. {freeze_text(frz)}
+
+{md(frz, FREEZE_COLS) if len(frz) else ''}
+
+freeze_cases.csv holds this table; relaxed / jammed / cycle_cap: how each freeze ended
+(bench/relaxation.py); first_unrelaxed_s: the first freeze that did not end relaxed, in s
+after the mantle started (negative: during settling).
 
 ## Does each preset keep the paper-fidelity effect?
 

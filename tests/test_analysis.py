@@ -377,3 +377,21 @@ def test_choke_stiffness_check_flags_a_stiff_run_outside_the_soft_scatter():
                for ln in lines)
     assert any(ln.startswith("- P80 (mm) from 150 to 450: +1") and "OPPOSITE SIGN" in ln
                for ln in lines)
+
+
+def test_freeze_text_counts_the_cascades_it_reports():
+    import pandas as pd
+    t = pd.DataFrame([
+        dict(set="paper_freeze_m_lo", seed=1, outcome="cascade", mantle_s=0.131, events=6842,
+             first_unrelaxed_s=0.120),
+        dict(set="paper_freeze_m_lo", seed=2, outcome="cascade", mantle_s=0.402, events=5210,
+             first_unrelaxed_s=0.395),
+        dict(set="paper_freeze_b_hi", seed=1, outcome="finished", mantle_s=1.1, events=300,
+             first_unrelaxed_s=np.nan)])
+    text = fidelity.freeze_text(t)
+    assert text.startswith("2 of 3 cases stopped in a breakage cascade (more than "
+                           "breakage.max_events = 5000 events)")
+    assert "0.131-0.402 s after the mantle started" in text and "5210-6842 events" in text
+    assert "did not relax, 0.120-0.395 s after the mantle started" in text
+    assert text.endswith("; 1 finished (paper_freeze_b_hi).")
+    assert fidelity.freeze_text(pd.DataFrame()) == "not run"

@@ -156,7 +156,8 @@ def cases(out, preset, finding, which, finest):
 
 
 FREEZE_COLS = ["set", "seed", "outcome", "mantle_s", "events", "freezes", "relaxed", "jammed",
-               "cycle_cap", "first_unrelaxed_s", "freeze_wall_share", "cpu_s"]
+               "cycle_cap", "first_unrelaxed_s", "median_left_over_parents_jammed",
+               "freeze_wall_share", "cpu_s"]
 
 
 def freeze_table(out, done):
@@ -472,7 +473,8 @@ the strength settings only. {freeze_text(frz)}
 
 freeze_cases.csv holds this table; relaxed / jammed / cycle_cap: how each freeze ended
 (bench/relaxation.py); first_unrelaxed_s: the first freeze that did not end relaxed, in s
-after the mantle started (negative: during settling).
+after the mantle started (negative: during settling); median_left_over_parents_jammed: the overlap energy a jammed
+freeze leaves its fragments, over the strain energy their parents held when they failed.
 
 ## Does each preset keep the paper-fidelity effect?
 

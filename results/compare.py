@@ -485,6 +485,29 @@ def split_pieces_sentence(oss):
             f"{d * 0.5 ** (1 / 3):.0f} mm can leave without it).")
 
 
+def freeze_note(path):
+    """One sentence on the paper's freeze from results/fidelity/freeze_cases.csv, or None."""
+    if not os.path.exists(path):
+        return None
+    t = pd.read_csv(path)
+    casc = t[t["outcome"] == "cascade"]
+    text = (f"sigma0, b and m with the paper's freeze (results/fidelity, section The paper's "
+            f"freeze): {len(casc)} of {len(t)} cases ({t['set'].nunique()} settings) ended in "
+            f"a breakage cascade")
+    if len(casc):
+        left = casc["median_left_over_parents_jammed"].dropna()
+        text += (f" {casc['mantle_s'].min():.2f}-{casc['mantle_s'].max():.2f} s after the "
+                 f"mantle started")
+        if len(left):
+            text += (f": a freeze that jams releases its fragments holding "
+                     f"{left.min():.3g}-{left.max():.3g} times the strain energy their "
+                     f"parents broke with (median per case), and they break again")
+    if len(casc) == len(t):
+        text += (", so no freeze run made a product: this reading of the freeze cannot say "
+                 "whether the paper's strength effects come with its relaxation method")
+    return text + "."
+
+
 def main():
     lines = ["# The sweeps against the paper's findings", "",
              "Written by `python results/compare.py` from the sweep tables in this folder; "
@@ -556,6 +579,8 @@ def main():
     lines.extend(mechanism_lines())
     eff_path = os.path.join(HERE, "fidelity", "effects.csv")
     mech_path = os.path.join(HERE, "fidelity", "mechanism.csv")
+    note = freeze_note(os.path.join(HERE, "fidelity", "freeze_cases.csv"))
+    notes += [note] if note else []
     lines[at:at] = summary_lines(pd.read_csv(eff_path) if os.path.exists(eff_path) else None,
                                  pd.read_csv(mech_path) if os.path.exists(mech_path) else None,
                                  notes)

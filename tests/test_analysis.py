@@ -395,3 +395,21 @@ def test_freeze_text_counts_the_cascades_it_reports():
     assert "did not relax, 0.120-0.395 s after the mantle started" in text
     assert text.endswith("; 1 finished (paper_freeze_b_hi).")
     assert fidelity.freeze_text(pd.DataFrame()) == "not run"
+
+
+def test_freeze_note_says_when_no_freeze_run_made_a_product(tmp_path):
+    import pandas as pd
+    path = tmp_path / "freeze_cases.csv"
+    assert compare.freeze_note(str(path)) is None
+    rows = [dict(set="paper_freeze_m_lo", seed=1, outcome="cascade", mantle_s=0.13,
+                 median_left_over_parents_jammed=80.0),
+            dict(set="paper_freeze_b_hi", seed=1, outcome="cascade", mantle_s=0.41,
+                 median_left_over_parents_jammed=4300.0)]
+    pd.DataFrame(rows).to_csv(path, index=False)
+    text = compare.freeze_note(str(path))
+    assert "2 of 2 cases (2 settings) ended in a breakage cascade 0.13-0.41 s" in text
+    assert "holding 80-4.3e+03 times the strain energy" in text
+    assert "no freeze run made a product" in text
+    rows[1]["outcome"] = "finished"
+    pd.DataFrame(rows).to_csv(path, index=False)
+    assert "no freeze run made a product" not in compare.freeze_note(str(path))

@@ -189,7 +189,7 @@ def freeze_text(t):
             f"breakage.max_events = {PRESETS['paper_freeze']['breakage.max_events']} events)")
     if len(casc):
         text += (f", {casc['mantle_s'].min():.3f}-{casc['mantle_s'].max():.3f} s after the "
-                 f"mantle started (a batch takes about 1 s to pass), "
+                 f"mantle started, "
                  f"{int(casc['events'].min())}-{int(casc['events'].max())} events; their "
                  f"first freeze that did not relax, {np.nanmin(casc['first_unrelaxed_s']):.3f}-"
                  f"{np.nanmax(casc['first_unrelaxed_s']):.3f} s after the mantle started")

@@ -25,7 +25,8 @@ from relaxation import md  # noqa: E402  (the markdown table writer of the bench
 from taichi_crusher.io import write_csv, write_text  # noqa: E402
 
 STATS = ("capacity_t_h", "capacity_ci_t_h", "P80_mm", "P50_mm", "mantle_power_kw",
-         "specific_energy_kwh_t", "holdup_kg", "events_per_t", "wall_time_s", "cpu_time_s")
+         "specific_energy_kwh_t", "holdup_kg", "events_per_t", "strain_power_share",
+         "wall_time_s", "cpu_time_s")
 SWEEPS = (("speed", "motion.speed_rpm", "eccentric speed (rpm)"),
           ("css", "geometry.css_mm", "CSS (mm)"))
 # What configs/sweeps/choke_stiffness.yaml (E = 70 GPa) is held against the speed
@@ -33,7 +34,27 @@ SWEEPS = (("speed", "motion.speed_rpm", "eccentric speed (rpm)"),
 STIFFNESS_STATS = (("capacity_t_h", "capacity (t/h)"), ("mantle_power_kw", "power (kW)"),
                    ("specific_energy_kwh_t", "kWh/t"), ("holdup_kg", "hold-up (kg)"),
                    ("P80_mm", "P80 (mm)"), ("P50_mm", "P50 (mm)"),
-                   ("events_per_t", "events per t"))
+                   ("events_per_t", "events per t"),
+                   ("strain_power_share", "share of the power in breakage strain"))
+
+
+def strain_power_share(case_dir):
+    """The strain energy the balls broken in the measuring window held when they failed
+    (events.csv parent_strain_j: replacement takes it out of the system), per second,
+    over the mantle power of the window. NaN for a case that measured no window."""
+    s = pd.read_csv(os.path.join(case_dir, "summary.csv")).iloc[0]
+    if not np.isfinite(s.get("window_end_s", np.nan)) or not s.get("mantle_power_kw"):
+        return np.nan
+    ev = pd.read_csv(os.path.join(case_dir, "events.csv"))
+    w = ev[(ev["time_s"] > s["window_start_s"]) & (ev["time_s"] <= s["window_end_s"])]
+    span = s["window_end_s"] - s["window_start_s"]
+    return float(w["parent_strain_j"].sum() / span / (1e3 * s["mantle_power_kw"]))
+
+
+def with_strain_share(summary, folder):
+    """The sweep's summary with strain_power_share of each case (folder/cases/<case>)."""
+    return summary.assign(strain_power_share=[
+        strain_power_share(os.path.join(folder, "cases", c)) for c in summary["case"]])
 
 
 def by_setting(summary, axis):
@@ -134,12 +155,21 @@ def stiffness_check(stiff, soft, axis="motion.speed_rpm"):
         return table, ["(no steady stiff run at a setting the soft sweep measured)"]
     lines = []
     for _, r in table.iterrows():
-        parts = [f"{label} {r[f'{stat}_E70']:.3g} against {r[f'{stat}_E5_mean']:.3g} "
-                 f"[{r[f'{stat}_E5_min']:.3g}, {r[f'{stat}_E5_max']:.3g}]"
+        parts = [f"{label} {r[f'{stat}_E70']:.4g} against {r[f'{stat}_E5_mean']:.4g} "
+                 f"[{r[f'{stat}_E5_min']:.4g}, {r[f'{stat}_E5_max']:.4g}]"
                  + ("" if r[f"{stat}_agrees"] else " (DIFFERS)")
                  for stat, label in STIFFNESS_STATS]
         lines.append(f"- {r[axis]:g}: " + "; ".join(parts)
                      + f"; CPU time {r['cpu_ratio']:.2f}x.")
+    share = [f"{table[c].min():.2f}-{table[c].max():.2f}" for c in
+             ("strain_power_share_E70", "strain_power_share_E5_mean")]
+    power = table["mantle_power_kw_E5_mean"] / table["mantle_power_kw_E70"]
+    lines.append(f"- Where the power goes: the strain energy the broken balls held when they "
+                 f"failed, which replacement takes out, is {share[0]} of the mantle power at "
+                 f"E = 70 GPa and {share[1]} at E = 5 GPa (seed means). A ball's strain "
+                 f"energy at failure goes as strength^2 x volume / (2 E), so the softer rock "
+                 f"draws {power.min():.1f}-{power.max():.1f}x the power (E ratio 14) where "
+                 f"capacity and product agree: its kW and kWh/t are not the stiff rock's.")
     if len(table) >= 2:
         first, last = table.iloc[0], table.iloc[-1]
         for stat, label in STIFFNESS_STATS:
@@ -212,7 +242,7 @@ def main():
         if not os.path.exists(path):
             lines += [f"## Against {label}", "", f"(not run: {path} is missing)", ""]
             continue
-        t = by_setting(pd.read_csv(path), axis)
+        t = by_setting(with_strain_share(pd.read_csv(path), os.path.join(out, name)), axis)
         write_csv(t, os.path.join(out, f"settings_{name}.csv"))
         tables.append((name, axis, label, t))
         found[name] = dict(capacity=capacity_shape(t, axis),
@@ -228,7 +258,8 @@ def main():
     path = os.path.join(out, "stiffness", "summary.csv")
     if "speed" in found and os.path.exists(path):
         soft = next(t for name, _, _, t in tables if name == "speed")
-        table, check = stiffness_check(pd.read_csv(path), soft)
+        table, check = stiffness_check(
+            with_strain_share(pd.read_csv(path), os.path.join(out, "stiffness")), soft)
         write_csv(table, os.path.join(out, "stiffness_check.csv"))
     else:
         check = [f"(not run: {path} or the speed sweep is missing)"]

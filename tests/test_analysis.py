@@ -413,3 +413,16 @@ def test_freeze_note_says_when_no_freeze_run_made_a_product(tmp_path):
     rows[1]["outcome"] = "finished"
     pd.DataFrame(rows).to_csv(path, index=False)
     assert "no freeze run made a product" not in compare.freeze_note(str(path))
+
+
+def test_choke_strain_power_share_counts_the_window_events_only(tmp_path):
+    import pandas as pd
+    pd.DataFrame([dict(window_start_s=1.0, window_end_s=3.0, mantle_power_kw=0.01)]).to_csv(
+        tmp_path / "summary.csv", index=False)
+    pd.DataFrame(dict(time_s=[0.5, 1.5, 2.5, 3.5], parent_strain_j=[100.0, 4.0, 6.0, 100.0])
+                 ).to_csv(tmp_path / "events.csv", index=False)
+    # 10 J in the 2 s window = 5 W of the mantle's 10 W
+    assert choke_report.strain_power_share(str(tmp_path)) == pytest.approx(0.5)
+    pd.DataFrame([dict(window_start_s=np.nan, window_end_s=np.nan, mantle_power_kw=np.nan)]
+                 ).to_csv(tmp_path / "summary.csv", index=False)
+    assert np.isnan(choke_report.strain_power_share(str(tmp_path)))

@@ -155,15 +155,15 @@ def cases(out, preset, finding, which, finest):
     return pd.DataFrame(rows)
 
 
-FREEZE_COLS = ["set", "seed", "outcome", "mantle_s", "events", "freezes", "relaxed", "jammed",
-               "cycle_cap", "first_unrelaxed_s", "median_left_over_parents_jammed",
-               "freeze_wall_share", "cpu_s"]
+FREEZE_COLS = ["set", "seed", "outcome", "stop_s", "mantle_s", "events", "freezes", "relaxed",
+               "jammed", "cycle_cap", "first_unrelaxed_s", "stop_after_first_unrelaxed_s",
+               "median_left_over_parents_jammed", "freeze_wall_share", "cpu_s"]
 
 
 def freeze_table(out, done):
     """One row per case of the paper_freeze case sets: how it ended ('cascade' when it
     stopped at breakage.max_events), when (mantle_s: simulated time after the mantle
-    started) and what its freezes did (bench/relaxation.py freeze_cases)."""
+    started, 0 for a case that stopped while settling) and what its freezes did (bench/relaxation.py freeze_cases)."""
     frames = []
     for name in dict.fromkeys(os.path.basename(case_folder(out, pr, f, w))
                               for pr, f, w in done if pr == "paper_freeze"):
@@ -173,9 +173,10 @@ def freeze_table(out, done):
         t["outcome"] = np.where(stop.str.contains("breakage cascade"), "cascade",
                                 np.where(stop.str.startswith("error"), stop.str[:60],
                                          "finished"))
-        t["mantle_s"] = s["mantle_time_s"].to_numpy()
-        t["first_unrelaxed_s"] = t["first_unrelaxed_s"] - (s["simulated_time_s"]
-                                                           - s["mantle_time_s"]).to_numpy()
+        mantle = s["mantle_time_s"].to_numpy(float)
+        t["mantle_s"] = np.where(mantle < 1e-9, 0.0, mantle)
+        t["stop_s"] = s["simulated_time_s"].to_numpy(float)
+        t["stop_after_first_unrelaxed_s"] = t["stop_s"] - t["first_unrelaxed_s"]
         frames.append(t.assign(set=name))
     return pd.concat(frames, ignore_index=True)[FREEZE_COLS] if frames else pd.DataFrame()
 
@@ -185,14 +186,21 @@ def freeze_text(t):
     if not len(t):
         return "not run"
     casc = t[t["outcome"] == "cascade"]
-    text = (f"{len(casc)} of {len(t)} cases stopped in a breakage cascade (more than "
-            f"breakage.max_events = {PRESETS['paper_freeze']['breakage.max_events']} events)")
+    text = (f"{len(casc)} of {len(t)} cases stopped in a breakage cascade, more than "
+            f"breakage.max_events = {PRESETS['paper_freeze']['breakage.max_events']} events")
     if len(casc):
-        text += (f", {casc['mantle_s'].min():.3f}-{casc['mantle_s'].max():.3f} s after the "
-                 f"mantle started, "
-                 f"{int(casc['events'].min())}-{int(casc['events'].max())} events; their "
-                 f"first freeze that did not relax, {np.nanmin(casc['first_unrelaxed_s']):.3f}-"
-                 f"{np.nanmax(casc['first_unrelaxed_s']):.3f} s after the mantle started")
+        early = casc["mantle_s"] < 1e-9          # the mantle had not started: settling
+        late = casc[~early]
+        text += f" ({int(early.sum())} during settling in the feed bin"
+        if len(late):
+            text += (f", {len(late)} {late['mantle_s'].min():.3f}-{late['mantle_s'].max():.3f}"
+                     f" s after the mantle started")
+        lag = np.nanmax(casc["stop_after_first_unrelaxed_s"])
+        text += (f"), {int(casc['events'].min())}-{int(casc['events'].max())} events, each "
+                 + ("in the same instant as its first freeze that did not relax (the freezes "
+                    "of a cascade follow one another without advancing time)" if lag < 1e-9
+                    else f"within {lag:.4f} s of simulated time after its first freeze that "
+                         f"did not relax"))
     done = t[t["outcome"] == "finished"]
     text += f"; {len(done)} finished" + (
         f" ({', '.join(sorted(set(done['set'])))})" if len(done) else "") + "."
@@ -472,9 +480,10 @@ the strength settings only. {freeze_text(frz)}
 {md(frz, FREEZE_COLS) if len(frz) else ''}
 
 freeze_cases.csv holds this table; relaxed / jammed / cycle_cap: how each freeze ended
-(bench/relaxation.py); first_unrelaxed_s: the first freeze that did not end relaxed, in s
-after the mantle started (negative: during settling); median_left_over_parents_jammed: the overlap energy a jammed
-freeze leaves its fragments, over the strain energy their parents held when they failed.
+(bench/relaxation.py); stop_s: simulated time at the stop; mantle_s: of it, after the mantle
+started (0: the case stopped while settling); first_unrelaxed_s: simulated time of the first
+freeze that did not end relaxed; median_left_over_parents_jammed: the overlap energy a
+jammed freeze leaves its fragments, over the strain energy their parents held when they failed.
 
 ## Does each preset keep the paper-fidelity effect?
 

@@ -496,8 +496,9 @@ def freeze_note(path):
             f"a breakage cascade")
     if len(casc):
         left = casc["median_left_over_parents_jammed"].dropna()
-        text += (f" {casc['mantle_s'].min():.2f}-{casc['mantle_s'].max():.2f} s after the "
-                 f"mantle started")
+        early = int((casc["mantle_s"] < 1e-9).sum())
+        text += (f", {early} while settling in the feed bin and the others by "
+                 f"{casc['mantle_s'].max():.2f} s after the mantle started")
         if len(left):
             text += (f": a freeze that jams releases its fragments holding "
                      f"{left.min():.3g}-{left.max():.3g} times the strain energy their "

@@ -383,16 +383,22 @@ def test_freeze_text_counts_the_cascades_it_reports():
     import pandas as pd
     t = pd.DataFrame([
         dict(set="paper_freeze_m_lo", seed=1, outcome="cascade", mantle_s=0.131, events=6842,
-             first_unrelaxed_s=0.120),
+             stop_after_first_unrelaxed_s=0.0),
         dict(set="paper_freeze_m_lo", seed=2, outcome="cascade", mantle_s=0.402, events=5210,
-             first_unrelaxed_s=0.395),
+             stop_after_first_unrelaxed_s=0.0012),
         dict(set="paper_freeze_b_hi", seed=1, outcome="finished", mantle_s=1.1, events=300,
-             first_unrelaxed_s=np.nan)])
+             stop_after_first_unrelaxed_s=np.nan)])
     text = fidelity.freeze_text(t)
-    assert text.startswith("2 of 3 cases stopped in a breakage cascade (more than "
-                           "breakage.max_events = 5000 events)")
-    assert "0.131-0.402 s after the mantle started" in text and "5210-6842 events" in text
-    assert "did not relax, 0.120-0.395 s after the mantle started" in text
+    assert text.startswith("2 of 3 cases stopped in a breakage cascade, more than "
+                           "breakage.max_events = 5000 events (")
+    assert "(0 during settling in the feed bin, 2 0.131-0.402 s after the mantle started)" \
+        in text and "5210-6842 events" in text
+    t.loc[0, "mantle_s"] = 0.0                   # this one never left the feed bin
+    t.loc[1, "stop_after_first_unrelaxed_s"] = 0.0
+    assert "each in the same instant as its first freeze" in fidelity.freeze_text(t)
+    assert "(1 during settling in the feed bin, 1 0.402-0.402 s after" in fidelity.freeze_text(t)
+    assert "each within 0.0012 s of simulated time after its first freeze that did not " \
+        "relax" in text
     assert text.endswith("; 1 finished (paper_freeze_b_hi).")
     assert fidelity.freeze_text(pd.DataFrame()) == "not run"
 
@@ -407,7 +413,8 @@ def test_freeze_note_says_when_no_freeze_run_made_a_product(tmp_path):
                  median_left_over_parents_jammed=4300.0)]
     pd.DataFrame(rows).to_csv(path, index=False)
     text = compare.freeze_note(str(path))
-    assert "2 of 2 cases (2 settings) ended in a breakage cascade 0.13-0.41 s" in text
+    assert "2 of 2 cases (2 settings) ended in a breakage cascade, 0 while settling in the " \
+        "feed bin and the others by 0.41 s after the mantle started" in text
     assert "holding 80-4.3e+03 times the strain energy" in text
     assert "no freeze run made a product" in text
     rows[1]["outcome"] = "finished"

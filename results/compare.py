@@ -236,7 +236,9 @@ def fidelity_lines():
         for _, r in eff[eff["finding"] == finding].iterrows():
             for col, sign in checks:
                 text = verdict(r[col], r[col + '_scatter'], sign) if not np.isnan(r[col]) else \
-                    "no finished case at one of the settings yet (seeds " + str(r["seeds"]) + ")"
+                    ("no finished case at one of the settings (seeds " + str(r["seeds"]) +
+                     f", {int(r['failed'])} failed)" if r.get("failed", 0) else
+                     "no finished case at one of the settings yet (seeds " + str(r["seeds"]) + ")")
                 lines.append(f"| {finding} | {r['change']} | {r['preset']} | {r['seeds']} | "
                              f"{col} | {r[col]:+.2f} | {r[col + '_scatter']:.2f} | {text} |")
     lines.append("")

@@ -421,7 +421,10 @@ def main():
     ver = verdicts(eff)
     lev = levels(table)
     mech_cases, mech_events = [], []
-    for folder in dict.fromkeys(case_folder(args.out, pr, f, w) for pr, f, w in done):
+    # the freeze's cascades are how those runs failed, not breakages of a run that made
+    # a product: they have their own section (freeze_table)
+    for folder in dict.fromkeys(case_folder(args.out, pr, f, w) for pr, f, w in done
+                                if pr != "paper_freeze"):
         rows, frames = mechanism.folder_rows(folder)
         mech_cases += rows
         mech_events += frames

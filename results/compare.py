@@ -239,8 +239,10 @@ def fidelity_lines():
                     ("no finished case at one of the settings (seeds " + str(r["seeds"]) +
                      f", {int(r['failed'])} failed)" if r.get("failed", 0) else
                      "no finished case at one of the settings yet (seeds " + str(r["seeds"]) + ")")
+                cells = "- | - |" if np.isnan(r[col]) else \
+                    f"{r[col]:+.2f} | {r[col + '_scatter']:.2f} |"
                 lines.append(f"| {finding} | {r['change']} | {r['preset']} | {r['seeds']} | "
-                             f"{col} | {r[col]:+.2f} | {r[col + '_scatter']:.2f} | {text} |")
+                             f"{col} | {cells} {text} |")
     lines.append("")
     paper = eff[eff["preset"] == "paper"].set_index("finding")
     if all(n in paper.index for n, *_ in PAPER_RANKING):
@@ -422,7 +424,7 @@ def stiffness_lines(m, events_path=None):
                   f"force that grows with the contact stiffness (a collision's peak force goes as "
                   f"the square root of the stiffness), so a softer rock breaks fewer of them."]
         if events_path and os.path.exists(events_path):
-            e = pd.read_csv(events_path)
+            e = pd.read_csv(events_path, low_memory=False)
             e = e[~e["settling"].astype(bool)]
             nip, wall = e[e["where"] == "nip"], e[e["where"] == "one_wall"]
             small = e[e["diameter_mm"] < 10.0]
@@ -473,7 +475,7 @@ def split_pieces_sentence(oss):
     path = os.path.join(HERE, "fidelity", "mechanism_events.csv")
     if not os.path.exists(path):
         return ""
-    e = pd.read_csv(path)
+    e = pd.read_csv(path, low_memory=False)
     e = e[(e["where"] == "nip") & ~e["settling"].astype(bool)]
     if e.empty:
         return ""

@@ -1,0 +1,25 @@
+# sweep results/fidelity/paper_freeze_sigma0_lo.sweep.yaml (base /tmp/runs/frz/results/fidelity/../../configs/paper.yaml); rerun with taichi-crusher sweep --resume
+sweep:
+  base: ../../configs/paper.yaml
+  mode: product
+  axes:
+    breakage.sigma0_ref_mpa:
+    - 10
+  seeds:
+  - 1
+  - 2
+  - 3
+  set:
+    numerics.kernel_mode: serial
+    breakage.relaxation: freeze
+    breakage.max_events: 5000
+cases:
+- case: case_000
+  seed: 1
+  breakage.sigma0_ref_mpa: 10
+- case: case_001
+  seed: 2
+  breakage.sigma0_ref_mpa: 10
+- case: case_002
+  seed: 3
+  breakage.sigma0_ref_mpa: 10

@@ -57,6 +57,13 @@ def with_strain_share(summary, folder):
         strain_power_share(os.path.join(folder, "cases", c)) for c in summary["case"]])
 
 
+def youngs_gpa(folder):
+    """Young's modulus (GPa) of a sweep's first case (cases/case_000/config_resolved.yaml)."""
+    import yaml
+    with open(os.path.join(folder, "cases", "case_000", "config_resolved.yaml")) as fh:
+        return float(yaml.safe_load(fh)["material"]["youngs_modulus_gpa"])
+
+
 def by_setting(summary, axis):
     """Mean, min and max over the seeds of each statistic, per setting; only cases
     whose stop reason says the steady state was measured count."""
@@ -126,13 +133,13 @@ def trend_with_unit(t, stat, axis, what, unit):
     return text if "fewer than" in text else text.replace(" from ", f" {unit} from ", 1)
 
 
-def stiffness_check(stiff, soft, axis="motion.speed_rpm"):
+def stiffness_check(stiff, soft, axis="motion.speed_rpm", e_stiff=70.0, e_soft=5.0):
     """The stiff runs (one seed per setting) against the soft sweep's seeds at the same
     settings. A stiff value agrees when it lies within the soft seeds' span widened by
     that span's width on each side (the combined-range rule of results/fidelity, taking
     the stiff run to scatter as the soft seeds do). The trend from the lowest to the
-    highest setting is kept when it has the same sign at both stiffnesses. Returns
-    (table, lines)."""
+    highest setting is kept when it has the same sign at both stiffnesses. e_stiff,
+    e_soft: their Young's moduli (GPa), for the text. Returns (table, lines)."""
     stiff = stiff[stiff["stop_reason"].astype(str).eq("steady state measured")]
     settings = sorted(set(stiff[axis]) & set(soft[axis]))
     rows = []
@@ -140,11 +147,11 @@ def stiffness_check(stiff, soft, axis="motion.speed_rpm"):
         row = {axis: value}
         for stat, _ in STIFFNESS_STATS:
             hard = float(stiff.loc[stiff[axis] == value, stat].mean())
-            row[f"{stat}_E70"] = hard
-            row[f"{stat}_E5_mean"] = soft[stat][soft[axis] == value].iloc[0]
+            row[f"{stat}_stiff"] = hard
+            row[f"{stat}_soft_mean"] = soft[stat][soft[axis] == value].iloc[0]
             lo = soft[f"{stat}_min"][soft[axis] == value].iloc[0]
             hi = soft[f"{stat}_max"][soft[axis] == value].iloc[0]
-            row[f"{stat}_E5_min"], row[f"{stat}_E5_max"] = lo, hi
+            row[f"{stat}_soft_min"], row[f"{stat}_soft_max"] = lo, hi
             row[f"{stat}_agrees"] = bool(lo - (hi - lo) <= hard <= hi + (hi - lo))
         row["cpu_ratio"] = (float(stiff.loc[stiff[axis] == value, "cpu_time_s"].mean())
                             / soft["cpu_time_s"][soft[axis] == value].iloc[0]
@@ -155,29 +162,32 @@ def stiffness_check(stiff, soft, axis="motion.speed_rpm"):
         return table, ["(no steady stiff run at a setting the soft sweep measured)"]
     lines = []
     for _, r in table.iterrows():
-        parts = [f"{label} {r[f'{stat}_E70']:.4g} against {r[f'{stat}_E5_mean']:.4g} "
-                 f"[{r[f'{stat}_E5_min']:.4g}, {r[f'{stat}_E5_max']:.4g}]"
+        parts = [f"{label} {r[f'{stat}_stiff']:.4g} against {r[f'{stat}_soft_mean']:.4g} "
+                 f"[{r[f'{stat}_soft_min']:.4g}, {r[f'{stat}_soft_max']:.4g}]"
                  + ("" if r[f"{stat}_agrees"] else " (DIFFERS)")
                  for stat, label in STIFFNESS_STATS]
         lines.append(f"- {r[axis]:g}: " + "; ".join(parts)
                      + f"; CPU time {r['cpu_ratio']:.2f}x.")
     share = [f"{table[c].min():.2f}-{table[c].max():.2f}" for c in
-             ("strain_power_share_E70", "strain_power_share_E5_mean")]
-    power = table["mantle_power_kw_E5_mean"] / table["mantle_power_kw_E70"]
+             ("strain_power_share_stiff", "strain_power_share_soft_mean")]
+    power = table["mantle_power_kw_soft_mean"] / table["mantle_power_kw_stiff"]
+    agree = bool(table[["capacity_t_h_agrees", "P80_mm_agrees", "P50_mm_agrees"]].all().all())
     lines.append(f"- Where the power goes: the strain energy the broken balls held when they "
                  f"failed, which replacement takes out, is {share[0]} of the mantle power at "
-                 f"E = 70 GPa and {share[1]} at E = 5 GPa (seed means). A ball's strain "
-                 f"energy at failure goes as strength^2 x volume / (2 E), so the softer rock "
-                 f"draws {power.min():.1f}-{power.max():.1f}x the power (E ratio 14) where "
-                 f"capacity and product agree: its kW and kWh/t are not the stiff rock's.")
+                 f"E = {e_stiff:g} GPa and {share[1]} at E = {e_soft:g} GPa (seed means). A "
+                 f"ball's strain energy at failure goes as strength^2 x volume / (2 E), so the "
+                 f"softer rock draws {power.min():.1f}-{power.max():.1f}x the power (E ratio "
+                 f"{e_stiff / e_soft:.3g})"
+                 + (" where capacity and product agree" if agree else "")
+                 + ": its kW and kWh/t are not the stiff rock's.")
     if len(table) >= 2:
         first, last = table.iloc[0], table.iloc[-1]
         for stat, label in STIFFNESS_STATS:
-            hard = last[f"{stat}_E70"] - first[f"{stat}_E70"]
-            soft_d = last[f"{stat}_E5_mean"] - first[f"{stat}_E5_mean"]
+            hard = last[f"{stat}_stiff"] - first[f"{stat}_stiff"]
+            soft_d = last[f"{stat}_soft_mean"] - first[f"{stat}_soft_mean"]
             same = np.sign(hard) == np.sign(soft_d)
             lines.append(f"- {label} from {first[axis]:g} to {last[axis]:g}: {hard:+.3g} at "
-                         f"E = 70 GPa, {soft_d:+.3g} at E = 5 GPa: "
+                         f"E = {e_stiff:g} GPa, {soft_d:+.3g} at E = {e_soft:g} GPa: "
                          + ("same sign" if same else "OPPOSITE SIGN"))
     return table, lines
 
@@ -258,19 +268,21 @@ def main():
     path = os.path.join(out, "stiffness", "summary.csv")
     if "speed" in found and os.path.exists(path):
         soft = next(t for name, _, _, t in tables if name == "speed")
+        moduli = [youngs_gpa(os.path.join(out, n)) for n in ("stiffness", "speed")]
         table, check = stiffness_check(
-            with_strain_share(pd.read_csv(path), os.path.join(out, "stiffness")), soft)
+            with_strain_share(pd.read_csv(path), os.path.join(out, "stiffness")), soft,
+            e_stiff=moduli[0], e_soft=moduli[1])
         write_csv(table, os.path.join(out, "stiffness_check.csv"))
     else:
         check = [f"(not run: {path} or the speed sweep is missing)"]
-    lines += ["## The choke preset's stiffness: E = 5 GPa against 70 GPa", "",
-              "configs/choke.yaml runs at E = 5 GPa; the batch sweeps run at E = 70 GPa "
+    lines += ["## The choke preset's stiffness", "",
+              "configs/choke.yaml runs at a softer rock than the batch sweeps "
               "(configs/fast.yaml, chosen in results/fidelity on every finding). "
               "configs/sweeps/choke_stiffness.yaml runs the speed sweep's two extreme speeds "
-              "at E = 70 GPa (seed 1) to measure what the softer rock changes. Each line: "
-              "the E = 70 value against the E = 5 mean [seed min, max]; DIFFERS where it lies "
-              "outside that span widened by its width on each side (stiffness_check.csv).",
-              ""] + check + [""]
+              "at the batch sweeps' E (seed 1) to measure what the softer rock changes. Each "
+              "line: the stiff value against the soft seeds' mean [min, max]; DIFFERS where it "
+              "lies outside that span widened by its width on each side "
+              "(stiffness_check.csv: _stiff, _soft).", ""] + check + [""]
     run_md = os.path.join(out, "run.md")
     head = open(run_md).read().rstrip() + "\n\n" if os.path.exists(run_md) else ""
     text = "\n".join(

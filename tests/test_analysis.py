@@ -373,8 +373,9 @@ def test_choke_stiffness_check_flags_a_stiff_run_outside_the_soft_scatter():
     # 450 rpm: soft P80 16.8-17.2 -> 21 lies outside [16.4, 17.6]
     assert table["P80_mm_agrees"].tolist() == [True, False]
     assert "(DIFFERS)" in lines[1] and "(DIFFERS)" not in lines[0]
-    assert any(ln.startswith("- capacity (t/h) from 150 to 450: -1.5") and "same sign" in ln
-               for ln in lines)
+    assert "the power (E ratio 14): its kW" in lines[2]     # P80 differs: no "agree" claim
+    assert any(ln.startswith("- capacity (t/h) from 150 to 450: -1.5 at E = 70 GPa, -1 at "
+                             "E = 5 GPa: same sign") for ln in lines)
     assert any(ln.startswith("- P80 (mm) from 150 to 450: +1") and "OPPOSITE SIGN" in ln
                for ln in lines)
 

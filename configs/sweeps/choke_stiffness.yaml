@@ -3,7 +3,7 @@
 # (E = 70 GPa, configs/fast.yaml; dt 0.5 of the critical step as in choke.yaml), seed 1,
 # against the same cases at E = 5 GPa (results/choke/speed, seeds 1-3):
 # results/choke_report.py compares capacity, power, hold-up and P80 (issue 17).
-# About 3.7x the steps of an E = 5 case: 25-50 minutes each on one core.
+# Measured: 51-56 CPU-minutes a case on the 2-core VM, 4.6-6.4x an E = 5 case.
 base: ../choke.yaml
 axes:
   motion.speed_rpm: [150, 500]

@@ -138,7 +138,9 @@ def stiffness_check(stiff, soft, axis="motion.speed_rpm", e_stiff=70.0, e_soft=5
     settings. A stiff value agrees when it lies within the soft seeds' span widened by
     that span's width on each side (the combined-range rule of results/fidelity, taking
     the stiff run to scatter as the soft seeds do). The trend from the lowest to the
-    highest setting is kept when it has the same sign at both stiffnesses. e_stiff,
+    highest setting is kept when it has the same sign at both stiffnesses, and its size
+    agrees when the two changes differ by at most twice the soft ranges at both
+    settings summed (the stiff runs again taken to scatter as the soft seeds). e_stiff,
     e_soft: their Young's moduli (GPa), for the text. Returns (table, lines)."""
     stiff = stiff[stiff["stop_reason"].astype(str).eq("steady state measured")]
     settings = sorted(set(stiff[axis]) & set(soft[axis]))
@@ -186,9 +188,15 @@ def stiffness_check(stiff, soft, axis="motion.speed_rpm", e_stiff=70.0, e_soft=5
             hard = last[f"{stat}_stiff"] - first[f"{stat}_stiff"]
             soft_d = last[f"{stat}_soft_mean"] - first[f"{stat}_soft_mean"]
             same = np.sign(hard) == np.sign(soft_d)
+            # the combined scatter of the two changes, the stiff runs taken to scatter as
+            # the soft seeds do: twice the soft ranges at both settings
+            noise = 2 * sum(r[f"{stat}_soft_max"] - r[f"{stat}_soft_min"] for r in (first, last))
             lines.append(f"- {label} from {first[axis]:g} to {last[axis]:g}: {hard:+.3g} at "
                          f"E = {e_stiff:g} GPa, {soft_d:+.3g} at E = {e_soft:g} GPa: "
-                         + ("same sign" if same else "OPPOSITE SIGN"))
+                         + ("same sign" if same else "OPPOSITE SIGN")
+                         + (", sizes within" if abs(hard - soft_d) <= noise else
+                            ", sizes apart by more than")
+                         + f" the combined scatter {noise:.3g}")
     return table, lines
 
 

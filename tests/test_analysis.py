@@ -374,10 +374,12 @@ def test_choke_stiffness_check_flags_a_stiff_run_outside_the_soft_scatter():
     assert table["P80_mm_agrees"].tolist() == [True, False]
     assert "(DIFFERS)" in lines[1] and "(DIFFERS)" not in lines[0]
     assert "the power (E ratio 14): its kW" in lines[2]     # P80 differs: no "agree" claim
+    # soft ranges 0.4 at both speeds: combined scatter 2 x 0.8 = 1.6 >= |-1.5 - -1|
     assert any(ln.startswith("- capacity (t/h) from 150 to 450: -1.5 at E = 70 GPa, -1 at "
-                             "E = 5 GPa: same sign") for ln in lines)
-    assert any(ln.startswith("- P80 (mm) from 150 to 450: +1") and "OPPOSITE SIGN" in ln
+                             "E = 5 GPa: same sign, sizes within the combined scatter 1.6")
                for ln in lines)
+    assert any(ln.startswith("- P80 (mm) from 150 to 450: +1") and "OPPOSITE SIGN" in ln
+               and "apart by more than the combined scatter 1.6" in ln for ln in lines)
 
 
 def test_freeze_text_counts_the_cascades_it_reports():

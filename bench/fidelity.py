@@ -155,28 +155,25 @@ def cases(out, preset, finding, which, finest):
     return pd.DataFrame(rows)
 
 
-FREEZE_COLS = ["set", "seed", "outcome", "stop_s", "mantle_s", "events", "freezes", "relaxed",
-               "jammed", "cycle_cap", "first_unrelaxed_s", "stop_after_first_unrelaxed_s",
-               "median_left_over_parents_jammed", "freeze_wall_share", "cpu_s"]
+FREEZE_COLS = ["set", "seed", "outcome", "simulated_s", "mantle_s", "events", "freezes",
+               "relaxed", "jammed", "cycle_cap", "first_unrelaxed_s",
+               "stop_after_first_unrelaxed_s", "median_left_over_parents_jammed",
+               "freeze_wall_share", "cpu_s"]
 
 
 def freeze_table(out, done):
-    """One row per case of the paper_freeze case sets: how it ended ('cascade' when it
-    stopped at breakage.max_events), when (mantle_s: simulated time after the mantle
-    started, 0 for a case that stopped while settling) and what its freezes did (bench/relaxation.py freeze_cases)."""
+    """One row per case of the paper_freeze case sets (bench/relaxation.py freeze_cases:
+    when it stopped, how long after the mantle started, what its freezes did), with how
+    it ended: 'cascade' when it stopped at breakage.max_events."""
     frames = []
     for name in dict.fromkeys(os.path.basename(case_folder(out, pr, f, w))
                               for pr, f, w in done if pr == "paper_freeze"):
-        s = relaxation.load_summary(out, name)
         t = relaxation.freeze_cases(out, name)
-        stop = s["stop_reason"].astype(str)
+        stop = t["stop_reason"]
         t["outcome"] = np.where(stop.str.contains("breakage cascade"), "cascade",
                                 np.where(stop.str.startswith("error"), stop.str[:60],
                                          "finished"))
-        mantle = s["mantle_time_s"].to_numpy(float)
-        t["mantle_s"] = np.where(mantle < 1e-9, 0.0, mantle)
-        t["stop_s"] = s["simulated_time_s"].to_numpy(float)
-        t["stop_after_first_unrelaxed_s"] = t["stop_s"] - t["first_unrelaxed_s"]
+        t["stop_after_first_unrelaxed_s"] = t["simulated_s"] - t["first_unrelaxed_s"]
         frames.append(t.assign(set=name))
     return pd.concat(frames, ignore_index=True)[FREEZE_COLS] if frames else pd.DataFrame()
 
@@ -189,7 +186,7 @@ def freeze_text(t):
     text = (f"{len(casc)} of {len(t)} cases stopped in a breakage cascade, more than "
             f"breakage.max_events = {PRESETS['paper_freeze']['breakage.max_events']} events")
     if len(casc):
-        early = casc["mantle_s"] < 1e-9          # the mantle had not started: settling
+        early = casc["mantle_s"] == 0            # the mantle had not started: settling
         late = casc[~early]
         text += f" ({int(early.sum())} during settling in the feed bin"
         if len(late):
@@ -483,7 +480,7 @@ the strength settings only. {freeze_text(frz)}
 {md(frz, FREEZE_COLS) if len(frz) else ''}
 
 freeze_cases.csv holds this table; relaxed / jammed / cycle_cap: how each freeze ended
-(bench/relaxation.py); stop_s: simulated time at the stop; mantle_s: of it, after the mantle
+(bench/relaxation.py); simulated_s: simulated time at the stop; mantle_s: of it, after the mantle
 started (0: the case stopped while settling); first_unrelaxed_s: simulated time of the first
 freeze that did not end relaxed; median_left_over_parents_jammed: the overlap energy a
 jammed freeze leaves its fragments, over the strain energy their parents held when they failed.

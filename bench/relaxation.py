@@ -114,11 +114,15 @@ def freeze_cases(out, name):
         unrelaxed = per[per["end"] != "relaxed"]
         first = unrelaxed.index.get_level_values(0).min() if len(unrelaxed) else np.nan
         stop = str(r["stop_reason"])
+        mantle = float(r.get("mantle_time_s", np.nan))
         rows.append(dict(
-            case=r["case"], seed=r["seed"],
+            case=r["case"], seed=r["seed"], stop_reason=stop,
             outcome="finished" if not stop.startswith("error") else stop.split(":")[0]
             + ": " + ("speed bound" if "speed bound" in stop else stop[:60]),
-            simulated_s=r["simulated_time_s"], events=r["breakage_events"], freezes=len(per),
+            simulated_s=r["simulated_time_s"],
+            # after the mantle started; 0 for a case that stopped while settling
+            mantle_s=0.0 if mantle < 1e-9 else mantle,
+            events=r["breakage_events"], freezes=len(per),
             relaxed=int((per["end"] == "relaxed").sum()),
             jammed=int((per["end"] == "jammed").sum()),
             cycle_cap=int((per["end"] == "cycle cap").sum()),

@@ -143,21 +143,19 @@ def stiffness_check(stiff, soft, axis="motion.speed_rpm", e_stiff=70.0, e_soft=5
     settings summed (the stiff runs again taken to scatter as the soft seeds). e_stiff,
     e_soft: their Young's moduli (GPa), for the text. Returns (table, lines)."""
     stiff = stiff[stiff["stop_reason"].astype(str).eq("steady state measured")]
-    settings = sorted(set(stiff[axis]) & set(soft[axis]))
+    hard_at = stiff.groupby(axis).mean(numeric_only=True)
+    soft_at = soft.set_index(axis)
     rows = []
-    for value in settings:
+    for value in sorted(set(hard_at.index) & set(soft_at.index)):
+        hard, sr = hard_at.loc[value], soft_at.loc[value]
         row = {axis: value}
         for stat, _ in STIFFNESS_STATS:
-            hard = float(stiff.loc[stiff[axis] == value, stat].mean())
-            row[f"{stat}_stiff"] = hard
-            row[f"{stat}_soft_mean"] = soft[stat][soft[axis] == value].iloc[0]
-            lo = soft[f"{stat}_min"][soft[axis] == value].iloc[0]
-            hi = soft[f"{stat}_max"][soft[axis] == value].iloc[0]
+            lo, hi = sr[f"{stat}_min"], sr[f"{stat}_max"]
+            row[f"{stat}_stiff"] = float(hard[stat])
+            row[f"{stat}_soft_mean"] = sr[stat]
             row[f"{stat}_soft_min"], row[f"{stat}_soft_max"] = lo, hi
-            row[f"{stat}_agrees"] = bool(lo - (hi - lo) <= hard <= hi + (hi - lo))
-        row["cpu_ratio"] = (float(stiff.loc[stiff[axis] == value, "cpu_time_s"].mean())
-                            / soft["cpu_time_s"][soft[axis] == value].iloc[0]
-                            if "cpu_time_s" in soft and "cpu_time_s" in stiff else np.nan)
+            row[f"{stat}_agrees"] = bool(lo - (hi - lo) <= hard[stat] <= hi + (hi - lo))
+        row["cpu_ratio"] = float(hard["cpu_time_s"]) / sr["cpu_time_s"]
         rows.append(row)
     table = pd.DataFrame(rows)
     if len(table) < 1:

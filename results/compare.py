@@ -235,12 +235,14 @@ def fidelity_lines():
     for finding, checks in FIDELITY_CHECKS.items():
         for _, r in eff[eff["finding"] == finding].iterrows():
             for col, sign in checks:
-                text = verdict(r[col], r[col + '_scatter'], sign) if not np.isnan(r[col]) else \
-                    ("no finished case at one of the settings (seeds " + str(r["seeds"]) +
-                     f", {int(r['failed'])} failed)" if r.get("failed", 0) else
-                     "no finished case at one of the settings yet (seeds " + str(r["seeds"]) + ")")
-                cells = "- | - |" if np.isnan(r[col]) else \
-                    f"{r[col]:+.2f} | {r[col + '_scatter']:.2f} |"
+                if np.isnan(r[col]):
+                    failed = int(r.get("failed", 0))
+                    cells = "- | - |"
+                    text = (f"no finished case at one of the settings{'' if failed else ' yet'} "
+                            f"(seeds {r['seeds']}" + (f", {failed} failed)" if failed else ")"))
+                else:
+                    cells = f"{r[col]:+.2f} | {r[col + '_scatter']:.2f} |"
+                    text = verdict(r[col], r[col + '_scatter'], sign)
                 lines.append(f"| {finding} | {r['change']} | {r['preset']} | {r['seeds']} | "
                              f"{col} | {cells} {text} |")
     lines.append("")
@@ -500,7 +502,7 @@ def freeze_note(path):
             f"a breakage cascade")
     if len(casc):
         left = casc["median_left_over_parents_jammed"].dropna()
-        early = int((casc["mantle_s"] < 1e-9).sum())
+        early = int((casc["mantle_s"] == 0).sum())     # 0: stopped while settling
         text += (f", {early} while settling in the feed bin and the others by "
                  f"{casc['mantle_s'].max():.2f} s after the mantle started")
         if len(left):

@@ -124,7 +124,7 @@ def trend(t, stat, axis, what):
     d, beyond = change(t, stat, i, j)
     lo, hi = t[axis].iloc[i], t[axis].iloc[j]
     word = "falls" if d < 0 else "rises"
-    return (f"{what} {word} by {abs(d):.2f} from {lo:g} to {hi:g} "
+    return (f"{what} {word} by {abs(d):.3g} from {lo:g} to {hi:g} "
             + ("(beyond the seed scatter)" if beyond else "(within the seed scatter)"))
 
 

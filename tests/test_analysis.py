@@ -154,7 +154,12 @@ def test_choke_report_finds_a_capacity_maximum_only_beyond_the_scatter():
     assert t["capacity_t_h_max"][1] - t["capacity_t_h_min"][1] == pytest.approx(0.4)
     text = choke_report.capacity_shape(t, "motion.speed_rpm")
     assert "peaks at 250" in text and "interior maximum beyond" in text
-    assert "falls by 3.00" in choke_report.trend(t, "P80_mm", "motion.speed_rpm", "P80")
+    assert "falls by 3 from 150 to 450" in choke_report.trend(t, "P80_mm", "motion.speed_rpm",
+                                                             "P80")
+    # a statistic of order 0.01 (kWh/t) keeps its digits: three significant figures
+    small = t.assign(**{c: t[c] * 1e-3 for c in ("P80_mm", "P80_mm_min", "P80_mm_max")})
+    assert "falls by 0.003 from" in choke_report.trend(small, "P80_mm", "motion.speed_rpm",
+                                                       "P80")
     flat = choke_summary([10.0, 10.3, 10.1, 10.0], [20.0, 20.1, 20.0, 19.9])
     assert "not a resolved maximum" in choke_report.capacity_shape(flat, "motion.speed_rpm")
     assert "within the seed scatter" in choke_report.trend(flat, "P80_mm", "motion.speed_rpm",

@@ -220,7 +220,43 @@ def plot(tables, path):
     plt.close(fig)
 
 
-def batch_lines(root):
+def batch_comparison(batch, choke, axis="motion.speed_rpm"):
+    """The batch sweep's summary (results/speed) against the choke-fed by_setting table
+    at the speeds both ran: the change of throughput / capacity and of P80 from the
+    lowest to the highest common speed, each against its own seed scatter (the sum of
+    the two speeds' ranges), and the ratio capacity / batch throughput."""
+    b = batch.groupby(axis).agg(t=("throughput_t_h", "mean"), t_min=("throughput_t_h", "min"),
+                                t_max=("throughput_t_h", "max"), p=("P80_mm", "mean"),
+                                p_min=("P80_mm", "min"), p_max=("P80_mm", "max"))
+    c = choke.set_index(axis)
+    common = sorted(v for v in set(b.index) & set(c.index)
+                    if np.isfinite(c.loc[v, "capacity_t_h"]))
+    if len(common) < 2:
+        return ["- (fewer than two speeds in common with the batch sweep)"]
+    lo, hi = common[0], common[-1]
+
+    def move(d, noise):
+        return f"{d:+.3g} ({'beyond' if abs(d) > noise else 'within'} its seed scatter {noise:.3g})"
+
+    def choke_move(stat):
+        return move(c[stat][hi] - c[stat][lo],
+                    sum(c[f"{stat}_max"][k] - c[f"{stat}_min"][k] for k in (lo, hi)))
+    bt = move(b.t[hi] - b.t[lo], sum(b.t_max[k] - b.t_min[k] for k in (lo, hi)))
+    bp = move(b.p[hi] - b.p[lo], sum(b.p_max[k] - b.p_min[k] for k in (lo, hi)))
+    ct, cp = choke_move("capacity_t_h"), choke_move("P80_mm")
+    ratio = np.array([c.capacity_t_h[v] / b.t[v] for v in common])
+    gap = np.array([c.P80_mm[v] - b.p[v] for v in common])
+    return [f"- From {lo:g} to {hi:g} rpm (the speeds both ran) the batch throughput moves "
+            f"by {bt} t/h, the choke-fed capacity by {ct} t/h; the choke-fed capacity is "
+            f"{ratio.min():.2f}-{ratio.max():.2f}x the batch throughput at the same speed "
+            f"(a batch's throughput is its mass over the time its last ball takes to leave "
+            f"an empty chamber).",
+            f"- P80 from {lo:g} to {hi:g} rpm: batch {bp} mm, choke-fed {cp} mm; at the same "
+            f"speed the choke-fed P80 is {gap.min():+.2f} to {gap.max():+.2f} mm from the "
+            f"batch's."]
+
+
+def batch_lines(root, choke=None):
     path = os.path.join(root, "speed", "summary.csv")
     if not os.path.exists(path):
         return ["(no batch speed sweep in results/speed)"]
@@ -230,9 +266,16 @@ def batch_lines(root):
     commit = ""
     if os.path.exists(readme):
         commit = next((ln.strip() for ln in open(readme) if ln.startswith("Commit:")), "")
-    return ["The batch runs of results/speed (200 balls through an empty chamber; "
-            f"throughput = batch / time the last ball takes; {commit or 'commit unknown'}):", "",
-            md(g, list(g.columns)), ""]
+    stiff = ""
+    if os.path.exists(os.path.join(root, "speed", "cases", "case_000", "config_resolved.yaml")):
+        stiff = f"E = {youngs_gpa(os.path.join(root, 'speed')):g} GPa; "
+    lines = ["The batch runs of results/speed (200 balls through an empty chamber; "
+             f"throughput = batch / time the last ball takes; {stiff}"
+             f"{commit or 'commit unknown'}), seed means:", "",
+             md(g, list(g.columns)), ""]
+    if choke is not None:
+        lines += batch_comparison(s, choke) + [""]
+    return lines
 
 
 def evertsson_lines(found):
@@ -303,7 +346,8 @@ def main():
          "the two settings' ranges.", "",
          "choke.png: capacity and P80 against speed and CSS (seed mean, bars: seed range).", ""]
         + evertsson_lines(found) + lines + ["## Against the batch runs", ""]
-        + batch_lines(os.path.dirname(out))) + "\n"
+        + batch_lines(os.path.dirname(out), next((t for name, _, _, t in tables
+                                                   if name == "speed"), None))) + "\n"
     write_text(text, os.path.join(out, "README.md"))
     print(text)
 

@@ -359,6 +359,24 @@ def test_the_split_curves_above_6_mm_are_judged_against_their_scatter():
     assert "% passing 5.6 mm: triple 0.80, equal 0.50" in far[1]
 
 
+def test_choke_report_compares_with_the_batch_sweep_at_the_common_speeds():
+    import pandas as pd
+    choke = choke_summary([10.0, 14.0, 12.0, 9.0], [20.0, 19.0, 18.0, 17.0])
+    # batch seeds at 250 and 350 rpm (150 and 450 are choke-only), +-0.5 around 7 and 8 t/h
+    batch = pd.DataFrame([{"motion.speed_rpm": v, "throughput_t_h": t + d, "P80_mm": p + d}
+                          for v, t, p in ((250, 7.0, 21.0), (350, 8.0, 20.5)) for d in (-0.5, 0.5)])
+    first, second = choke_report.batch_comparison(batch, choke)
+    # batch: +1 against ranges 1 + 1; choke: 12 - 14 = -2 against 0.4 + 0.4
+    assert "From 250 to 350 rpm" in first
+    assert "batch throughput moves by +1 (within its seed scatter 2) t/h" in first
+    assert "capacity by -2 (beyond its seed scatter 0.8) t/h" in first
+    assert "1.50-2.00x the batch throughput" in first      # 14 / 7 and 12 / 8
+    assert "batch -0.5 (within its seed scatter 2) mm, choke-fed -1 (beyond" in second
+    assert "P80 is -2.50 to -2.00 mm from the batch's" in second
+    alone = batch[batch["motion.speed_rpm"] == 250]
+    assert "fewer than two speeds" in choke_report.batch_comparison(alone, choke)[0]
+
+
 def test_choke_stiffness_check_flags_a_stiff_run_outside_the_soft_scatter():
     """One E = 70 run per speed against the E = 5 seeds: agreement within the soft span
     widened by its width, and the trend's sign from the lowest to the highest speed."""

@@ -299,7 +299,7 @@ def main():
     for name, axis, label in SWEEPS:
         path = os.path.join(out, name, "summary.csv")
         if not os.path.exists(path):
-            lines += [f"## Against {label}", "", f"(not run: {path} is missing)", ""]
+            lines += [f"## Against {label}", "", f"(not run: {os.path.relpath(path, os.path.dirname(HERE))} is missing)", ""]
             continue
         t = by_setting(with_strain_share(pd.read_csv(path), os.path.join(out, name)), axis)
         write_csv(t, os.path.join(out, f"settings_{name}.csv"))
@@ -323,7 +323,7 @@ def main():
             e_stiff=moduli[0], e_soft=moduli[1])
         write_csv(table, os.path.join(out, "stiffness_check.csv"))
     else:
-        check = [f"(not run: {path} or the speed sweep is missing)"]
+        check = [f"(not run: {os.path.relpath(path, os.path.dirname(HERE))} or the speed sweep is missing)"]
     lines += ["## The choke preset's stiffness", "",
               "configs/choke.yaml runs at a softer rock than the batch sweeps "
               "(configs/fast.yaml, chosen in results/fidelity on every finding). "

@@ -198,6 +198,10 @@ def stiffness_check(stiff, soft, axis="motion.speed_rpm", e_stiff=70.0, e_soft=5
     return table, lines
 
 
+def repo_path(path):
+    return os.path.relpath(path, os.path.dirname(HERE))
+
+
 def plot(tables, path):
     import matplotlib
     matplotlib.use("Agg")
@@ -299,7 +303,7 @@ def main():
     for name, axis, label in SWEEPS:
         path = os.path.join(out, name, "summary.csv")
         if not os.path.exists(path):
-            lines += [f"## Against {label}", "", f"(not run: {os.path.relpath(path, os.path.dirname(HERE))} is missing)", ""]
+            lines += [f"## Against {label}", "", f"(not run: {repo_path(path)} is missing)", ""]
             continue
         t = by_setting(with_strain_share(pd.read_csv(path), os.path.join(out, name)), axis)
         write_csv(t, os.path.join(out, f"settings_{name}.csv"))
@@ -323,7 +327,7 @@ def main():
             e_stiff=moduli[0], e_soft=moduli[1])
         write_csv(table, os.path.join(out, "stiffness_check.csv"))
     else:
-        check = [f"(not run: {os.path.relpath(path, os.path.dirname(HERE))} or the speed sweep is missing)"]
+        check = [f"(not run: {repo_path(path)} or the speed sweep is missing)"]
     lines += ["## The choke preset's stiffness", "",
               "configs/choke.yaml runs at a softer rock than the batch sweeps "
               "(configs/fast.yaml, chosen in results/fidelity on every finding). "

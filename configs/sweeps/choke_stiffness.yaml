@@ -3,7 +3,8 @@
 # (E = 70 GPa, configs/fast.yaml; dt 0.5 of the critical step as in choke.yaml), seed 1,
 # against the same cases at E = 5 GPa (results/choke/speed, seeds 1-3):
 # results/choke_report.py compares capacity, power, hold-up and P80 (issue 17).
-# Measured: 51-56 CPU-minutes a case on the 2-core VM, 4.6-6.4x an E = 5 case.
+# Measured: 51-56 CPU-minutes a case on the 2-core Xeon VM (session 11), 4.6-6.4x an
+# E = 5 case; 81 CPU-minutes at 500 rpm on the 2-core AMD EPYC VM, 6.5x (session 13).
 base: ../choke.yaml
 axes:
   motion.speed_rpm: [150, 500]

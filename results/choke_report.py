@@ -229,9 +229,9 @@ def batch_comparison(batch, choke, axis="motion.speed_rpm"):
     at the speeds both ran: the change of throughput / capacity and of P80 from the
     lowest to the highest common speed, each against its own seed scatter (the sum of
     the two speeds' ranges), and the ratio capacity / batch throughput."""
-    b = batch.groupby(axis).agg(t=("throughput_t_h", "mean"), t_min=("throughput_t_h", "min"),
-                                t_max=("throughput_t_h", "max"), p=("P80_mm", "mean"),
-                                p_min=("P80_mm", "min"), p_max=("P80_mm", "max"))
+    stats = ["throughput_t_h", "P80_mm"]
+    b = batch.groupby(axis)[stats].agg(["mean", "min", "max"])
+    b.columns = [s if f == "mean" else f"{s}_{f}" for s, f in b.columns]   # by_setting's
     c = choke.set_index(axis)
     common = sorted(v for v in set(b.index) & set(c.index)
                     if np.isfinite(c.loc[v, "capacity_t_h"]))
@@ -239,17 +239,14 @@ def batch_comparison(batch, choke, axis="motion.speed_rpm"):
         return ["- (fewer than two speeds in common with the batch sweep)"]
     lo, hi = common[0], common[-1]
 
-    def move(d, noise):
-        return f"{d:+.3g} ({'beyond' if abs(d) > noise else 'within'} its seed scatter {noise:.3g})"
-
-    def choke_move(stat):
-        return move(c[stat][hi] - c[stat][lo],
-                    sum(c[f"{stat}_max"][k] - c[f"{stat}_min"][k] for k in (lo, hi)))
-    bt = move(b.t[hi] - b.t[lo], sum(b.t_max[k] - b.t_min[k] for k in (lo, hi)))
-    bp = move(b.p[hi] - b.p[lo], sum(b.p_max[k] - b.p_min[k] for k in (lo, hi)))
-    ct, cp = choke_move("capacity_t_h"), choke_move("P80_mm")
-    ratio = np.array([c.capacity_t_h[v] / b.t[v] for v in common])
-    gap = np.array([c.P80_mm[v] - b.p[v] for v in common])
+    def move(t, stat):
+        d, beyond = change(t, stat, lo, hi)
+        return (f"{d:+.3g} ({'beyond' if beyond else 'within'} its seed scatter "
+                f"{scatter(t, stat, lo, hi):.3g})")
+    bt, bp = move(b, "throughput_t_h"), move(b, "P80_mm")
+    ct, cp = move(c, "capacity_t_h"), move(c, "P80_mm")
+    ratio = c.capacity_t_h[common] / b.throughput_t_h[common]
+    gap = c.P80_mm[common] - b.P80_mm[common]
     return [f"- From {lo:g} to {hi:g} rpm (the speeds both ran) the batch throughput moves "
             f"by {bt} t/h, the choke-fed capacity by {ct} t/h; the choke-fed capacity is "
             f"{ratio.min():.2f}-{ratio.max():.2f}x the batch throughput at the same speed "

@@ -104,8 +104,9 @@ def capacity_shape(t, axis):
     peak = t[axis][k]
     if k in (first, last):
         end = "lowest" if k == first else "highest"
+        rise = trend_with_unit(t, "capacity_t_h", axis, "it", "t/h")
         return (f"the mean capacity is largest at the {end} setting ({peak:g}): no interior "
-                f"maximum in this range")
+                f"maximum in this range; {rise}")
     left, lbeyond = change(t, "capacity_t_h", first, k)
     right, rbeyond = change(t, "capacity_t_h", last, k)
     beyond = lbeyond and rbeyond
@@ -224,11 +225,17 @@ def plot(tables, path):
     plt.close(fig)
 
 
-def batch_comparison(batch, choke, axis="motion.speed_rpm"):
-    """The batch sweep's summary (results/speed) against the choke-fed by_setting table
-    at the speeds both ran: the change of throughput / capacity and of P80 from the
-    lowest to the highest common speed, each against its own seed scatter (the sum of
-    the two speeds' ranges), and the ratio capacity / batch throughput."""
+# the batch sweeps of results/ that a choke-fed sweep is held against: name -> (axis,
+# unit, plural of the setting)
+BATCH = {"speed": ("motion.speed_rpm", "rpm", "speeds"),
+         "css": ("geometry.css_mm", "mm CSS", "CSS settings")}
+
+
+def batch_comparison(batch, choke, axis="motion.speed_rpm", unit="rpm", plural="speeds"):
+    """A batch sweep's summary (results/speed or results/css) against the choke-fed
+    by_setting table at the settings both ran: the change of throughput / capacity and of
+    P80 from the lowest to the highest common setting, each against its own seed scatter
+    (the sum of the two settings' ranges), and the ratio capacity / batch throughput."""
     stats = ["throughput_t_h", "P80_mm"]
     b = batch.groupby(axis)[stats].agg(["mean", "min", "max"])
     b.columns = [s if f == "mean" else f"{s}_{f}" for s, f in b.columns]   # by_setting's
@@ -236,7 +243,7 @@ def batch_comparison(batch, choke, axis="motion.speed_rpm"):
     common = sorted(v for v in set(b.index) & set(c.index)
                     if np.isfinite(c.loc[v, "capacity_t_h"]))
     if len(common) < 2:
-        return ["- (fewer than two speeds in common with the batch sweep)"]
+        return [f"- (fewer than two {plural} in common with the batch sweep)"]
     lo, hi = common[0], common[-1]
 
     def move(t, stat):
@@ -247,35 +254,40 @@ def batch_comparison(batch, choke, axis="motion.speed_rpm"):
     ct, cp = move(c, "capacity_t_h"), move(c, "P80_mm")
     ratio = c.capacity_t_h[common] / b.throughput_t_h[common]
     gap = c.P80_mm[common] - b.P80_mm[common]
-    return [f"- From {lo:g} to {hi:g} rpm (the speeds both ran) the batch throughput moves "
-            f"by {bt} t/h, the choke-fed capacity by {ct} t/h; the choke-fed capacity is "
-            f"{ratio.min():.2f}-{ratio.max():.2f}x the batch throughput at the same speed "
-            f"(a batch's throughput is its mass over the time its last ball takes to leave "
-            f"an empty chamber).",
-            f"- P80 from {lo:g} to {hi:g} rpm: batch {bp} mm, choke-fed {cp} mm; at the same "
-            f"speed the choke-fed P80 is {gap.min():+.2f} to {gap.max():+.2f} mm from the "
-            f"batch's."]
+    return [f"- From {lo:g} to {hi:g} {unit} (the {plural} both ran) the batch throughput "
+            f"moves by {bt} t/h, the choke-fed capacity by {ct} t/h; the choke-fed capacity "
+            f"is {ratio.min():.2f}-{ratio.max():.2f}x the batch throughput at the same "
+            f"setting (a batch's throughput is its mass over the time its last ball takes "
+            f"to leave an empty chamber).",
+            f"- P80 from {lo:g} to {hi:g} {unit}: batch {bp} mm, choke-fed {cp} mm; at the "
+            f"same setting the choke-fed P80 is {gap.min():+.2f} to {gap.max():+.2f} mm from "
+            f"the batch's."]
 
 
-def batch_lines(root, choke=None):
-    path = os.path.join(root, "speed", "summary.csv")
-    if not os.path.exists(path):
-        return ["(no batch speed sweep in results/speed)"]
-    s = pd.read_csv(path)
-    g = s.groupby("motion.speed_rpm")[["throughput_t_h", "P80_mm"]].mean().reset_index()
-    readme = os.path.join(root, "speed", "README.md")
-    commit = ""
-    if os.path.exists(readme):
-        commit = next((ln.strip() for ln in open(readme) if ln.startswith("Commit:")), "")
-    stiff = ""
-    if os.path.exists(os.path.join(root, "speed", "cases", "case_000", "config_resolved.yaml")):
-        stiff = f"E = {youngs_gpa(os.path.join(root, 'speed')):g} GPa; "
-    lines = ["The batch runs of results/speed (200 balls through an empty chamber; "
-             f"throughput = batch / time the last ball takes; {stiff}"
-             f"{commit or 'commit unknown'}), seed means:", "",
-             md(g, list(g.columns)), ""]
-    if choke is not None:
-        lines += batch_comparison(s, choke) + [""]
+def batch_lines(root, chokes):
+    """The batch sweeps of results/ (BATCH) against the choke-fed by_setting tables
+    ({name: table}) of the same name."""
+    lines = []
+    for name, (axis, unit, plural) in BATCH.items():
+        path = os.path.join(root, name, "summary.csv")
+        if not os.path.exists(path):
+            lines += [f"(no batch sweep in results/{name})", ""]
+            continue
+        s = pd.read_csv(path)
+        g = s.groupby(axis)[["throughput_t_h", "P80_mm"]].mean().reset_index()
+        readme = os.path.join(root, name, "README.md")
+        commit = ""
+        if os.path.exists(readme):
+            commit = next((ln.strip() for ln in open(readme) if ln.startswith("Commit:")), "")
+        stiff = ""
+        if os.path.exists(os.path.join(root, name, "cases", "case_000", "config_resolved.yaml")):
+            stiff = f"E = {youngs_gpa(os.path.join(root, name)):g} GPa; "
+        lines += [f"The batch runs of results/{name} (200 balls through an empty chamber; "
+                  f"throughput = batch / time the last ball takes; {stiff}"
+                  f"{commit or 'commit unknown'}), seed means:", "",
+                  md(g, list(g.columns)), ""]
+        if name in chokes:
+            lines += batch_comparison(s, chokes[name], axis, unit, plural) + [""]
     return lines
 
 
@@ -347,8 +359,7 @@ def main():
          "the two settings' ranges.", "",
          "choke.png: capacity and P80 against speed and CSS (seed mean, bars: seed range).", ""]
         + evertsson_lines(found) + lines + ["## Against the batch runs", ""]
-        + batch_lines(os.path.dirname(out), next((t for name, _, _, t in tables
-                                                   if name == "speed"), None))) + "\n"
+        + batch_lines(os.path.dirname(out), {name: t for name, _, _, t in tables})) + "\n"
     write_text(text, os.path.join(out, "README.md"))
     print(text)
 

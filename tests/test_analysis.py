@@ -165,7 +165,9 @@ def test_choke_report_finds_a_capacity_maximum_only_beyond_the_scatter():
     assert "within the seed scatter" in choke_report.trend(flat, "P80_mm", "motion.speed_rpm",
                                                            "P80")
     rising = choke_summary([8.0, 9.0, 10.0, 11.0], [20.0, 19.0, 18.0, 17.0])
-    assert "largest at the highest" in choke_report.capacity_shape(rising, "motion.speed_rpm")
+    text = choke_report.capacity_shape(rising, "motion.speed_rpm")
+    assert "largest at the highest" in text
+    assert "it rises by 3 t/h from 150 to 450 (beyond the seed scatter)" in text
 
 
 def test_the_paper_reference_case_runs_once_for_every_finding_that_has_it():
@@ -375,6 +377,12 @@ def test_choke_report_compares_with_the_batch_sweep_at_the_common_speeds():
     assert "P80 is -2.50 to -2.00 mm from the batch's" in second
     alone = batch[batch["motion.speed_rpm"] == 250]
     assert "fewer than two speeds" in choke_report.batch_comparison(alone, choke)[0]
+    # the CSS sweep is held against results/css the same way, in its own unit
+    css = {"motion.speed_rpm": "geometry.css_mm"}
+    first, _ = choke_report.batch_comparison(batch.rename(columns=css), choke.rename(columns=css),
+                                             *choke_report.BATCH["css"])
+    assert "From 250 to 350 mm CSS (the CSS settings both ran)" in first
+    assert "capacity by -2 (beyond its seed scatter 0.8) t/h" in first
 
 
 def test_choke_stiffness_check_flags_a_stiff_run_outside_the_soft_scatter():

@@ -1,13 +1,14 @@
 """What a sweep case costs as it runs: one case of a sweep, its cost logged against
-simulated time, stopped after a CPU budget (issue 14: the 0.8 MPa cases of
-configs/sweeps/sigma0.yaml, which break into thousands of fragments).
+simulated time, stopped after a CPU budget (issue 14: the paper's weakest rock,
+sigma0 = 0.8 MPa, bench/weak_rock.yaml, which breaks into thousands of fragments and
+which configs/sweeps/sigma0.yaml therefore leaves out).
 
-    python bench/weak_rock.py configs/sweeps/sigma0.yaml case_000 --cpu-s 3600
+    python bench/weak_rock.py bench/weak_rock.yaml case_000 --cpu-s 3600
 
 Runs the case as `taichi-crusher sweep --jobs 2` would (sweep.share_cores: one thread
 on this 2-core machine) into a scratch folder, and at every point the run reports
 (each 0.02 s of settling, each output interval after) appends a row to
-bench/results/weak_rock_<sweep>_<case>.csv: wall and CPU seconds so far, simulated
+bench/results/<sweep>_<case>.csv: wall and CPU seconds so far, simulated
 time, steps, the time step, balls in the scene, breakage events, phase. The rows are
 written as they come, so a run stopped from outside keeps them. Stops at --cpu-s of
 CPU or when the case ends; prints the last row and the rates.
@@ -54,7 +55,7 @@ def main():
     machine = f"{os.cpu_count()} cores, {model}"
     name = os.path.splitext(os.path.basename(args.sweep))[0]
     os.makedirs(args.out, exist_ok=True)
-    path = os.path.join(args.out, f"weak_rock_{name}_{args.case}.csv")
+    path = os.path.join(args.out, f"{name}_{args.case}.csv")
     fh = open(path, "w", newline="")
     out = csv.DictWriter(fh, COLUMNS)
     out.writeheader()

@@ -115,9 +115,36 @@ def verdict(diff, noise, sign):
             "same direction, within the seed scatter" if there else "not reproduced")
 
 
+def weak_rock_note(summary):
+    """Why configs/sweeps/sigma0.yaml has no 0.8 MPa, from what bench/weak_rock.py logged
+    of one such case (empty when it has not run), beside the simulated time the sweep's
+    own cases (summary) took."""
+    path = os.path.join(os.path.dirname(HERE), "bench", "results",
+                        "weak_rock_case_000.csv")
+    if not os.path.exists(path):
+        return ""
+    w = pd.read_csv(path)
+    if w.empty:
+        return ""
+    first, last = w.iloc[0], w.iloc[-1]
+    fed = int(first["balls"])
+    return (f" (its cost, bench/results/weak_rock_case_000.csv: at 0.8 MPa and the sweep "
+            f"preset, one case had after {last['cpu_s']:.0f} s of CPU simulated "
+            f"{last['sim_time_s']:.3f} s, still in phase '{last['phase']}', where the {fed} "
+            f"fed balls had become {int(last['balls'])} after {int(last['breakage_events'])} "
+            f"breakage events, and its time step had fallen "
+            f"{first['dt_s'] / last['dt_s']:.0f}x; the sweep's cases simulated "
+            f"{summary['simulated_time_s'].min():.2f}-{summary['simulated_time_s'].max():.2f} s "
+            f"each)")
+
+
+#: why a paper setting is not in its sweep (section lines)
+NOT_RUN = {("sigma0", 0.8): weak_rock_note}
+
+
 #: the paper's strength parameters, strongest first (its conclusion: b most, m least)
 PAPER_RANKING = (("b", "size_exponent", "breakage.size_exponent_b", -0.5, -1.7),
-                 ("sigma0", "sigma0", "breakage.sigma0_ref_mpa", 0.8, 80.0),
+                 ("sigma0", "sigma0", "breakage.sigma0_ref_mpa", 10.0, 80.0),
                  ("m", "weibull_modulus", "breakage.weibull_modulus", 2.65, 5.0))
 RANK_STATS = ("P50_mm", "P80_mm", "breakage_events", "psd_shift_pct")
 
@@ -181,8 +208,9 @@ def ranking_lines(loaded):
     lines = ["## Ranking of the strength parameters: b > sigma0 > m", "",
              "The paper: 'size effect factor b has the greatest influence to the product size "
              "distribution and Weibull modulus m has the least'. Effect of each parameter: the "
-             "change between the extreme settings of its sweep (b -0.5 / -1.7, sigma0 0.8 / 80 "
-             "MPa, m 2.65 / 5), in absolute value; psd_shift_pct: the largest difference in % "
+             "change between the extreme settings of its sweep (b -0.5 / -1.7, sigma0 10 / 80 "
+             "MPa, as at the paper's fidelity: the sweep has no 0.8 MPa, see its section; "
+             "m 2.65 / 5), in absolute value; psd_shift_pct: the largest difference in % "
              "passing over the sieves. Scatter in brackets (sum of the two settings' seed "
              "ranges). Reproduced when each step of the order exceeds the two scatters.", ""]
     if not effects:
@@ -538,6 +566,11 @@ def main():
         tab, mean, scatter = table(s, psd, axis)
         lines.extend([markdown(tab), ""])
         for text, col, a, b, sign in checks:
+            missing = [v for v in (a, b) if v not in mean.index and v not in s[axis].values]
+            if missing:
+                lines.append(f"- {text}: **not run**: {axis} = {missing[0]:g} is not in "
+                             f"configs/sweeps/{name}.yaml{NOT_RUN.get((name, missing[0]), lambda _: '')(s)}")
+                continue
             diff, noise = trend(mean, scatter, col, a, b)
             lines.append(f"- {text}: {col} {a} -> {b} changes by {diff:+.2f} "
                          f"(scatter {noise:.2f}): **{verdict(diff, noise, sign)}**")

@@ -14,7 +14,10 @@ settling test, which could differ only if it fell within round-off of its thresh
 and the sweep takes the finished case folder as it is (its
 summary.csv keeps its own wall and CPU time) instead of running it again; `taichi-crusher
 sweep --resume` runs the rest. Only when the source's README names the package commit
-its cases ran with and taichi_crusher/ is the same in this checkout. Writes
+its cases ran with, or, for a folder of single cases (<source>/cases/<case>, each with
+the run.md of a queue of single cases), when each case's run.md says "package identical
+to <commit>", and taichi_crusher/ is the same in this checkout. --source may be given
+more than once (the first source that has a case gives it). Writes
 <out>/reused.csv (case, source folder, package commit) and prints one line per case
 reused. Copies nothing into a folder that holds another
 sweep (sweep_resolved.yaml differs) and never overwrites a case folder.
@@ -54,7 +57,9 @@ def serial_physics(data):
 def finished_cases(source):
     """{physics key: case folder} of the finished, not failed, serial cases under source."""
     found = {}
-    for path in sorted(glob.glob(os.path.join(source, "*", "cases", "*", "summary.csv"))):
+    paths = (glob.glob(os.path.join(source, "cases", "*", "summary.csv"))
+             + glob.glob(os.path.join(source, "*", "cases", "*", "summary.csv")))
+    for path in sorted(paths):
         folder = os.path.dirname(path)
         if str(pd.read_csv(path)["stop_reason"].iloc[0]).startswith("error"):
             continue
@@ -69,27 +74,36 @@ def finished_cases(source):
     return found
 
 
+def same_package(commit):
+    """commit if taichi_crusher/ there is the same as in this checkout, else None."""
+    same = subprocess.run(["git", "diff", "--quiet", commit, "--", "taichi_crusher"],
+                          cwd=ROOT, capture_output=True).returncode == 0
+    return commit if same else None
+
+
 def package_commit(source):
     """The package commit the source's README says its cases ran with, if taichi_crusher/
-    is the same in this checkout (else None: nothing may be reused)."""
+    is the same in this checkout (else None)."""
     path = os.path.join(source, "README.md")
     text = open(path).read() if os.path.exists(path) else ""
     m = re.search(r"ran with the package at commit ([0-9a-f]{7,40})", text)
-    if m is None:
-        return None
-    same = subprocess.run(["git", "diff", "--quiet", m.group(1), "--", "taichi_crusher"],
-                          cwd=ROOT, capture_output=True).returncode == 0
-    return m.group(1) if same else None
+    return same_package(m.group(1)) if m else None
+
+
+def case_commit(folder, readme_commit):
+    """The package commit a case ran with: its run.md's "package identical to <commit>"
+    (a case of a queue of single cases), else its source README's; None unless
+    taichi_crusher/ is the same in this checkout."""
+    path = os.path.join(folder, "run.md")
+    m = re.search(r"package identical to ([0-9a-f]{7,40})",
+                  open(path).read() if os.path.exists(path) else "")
+    return same_package(m.group(1)) if m else readme_commit
 
 
 def reuse(sweep_file, source, jobs, out):
     """Copy into out the cases of sweep_file that source has finished; returns the rows
     of reused.csv written for this call."""
-    commit = package_commit(source)
-    if commit is None:
-        print(f"{source}: its cases ran with another package than this checkout's (or its "
-              f"README names none): nothing reused")
-        return []
+    readme_commit = package_commit(source)
     sw = sweep.Sweep(sweep_file)
     marker = os.path.join(out, "sweep_resolved.yaml")
     if os.path.exists(marker):
@@ -103,6 +117,11 @@ def reuse(sweep_file, source, jobs, out):
         dest = os.path.join(out, "cases", c["case"])
         src = found.get(key) if key is not None else None
         if src is None or os.path.exists(dest):
+            continue
+        commit = case_commit(src, readme_commit)
+        if commit is None:
+            print(f"{c['case']}: {os.path.relpath(src, ROOT)} ran with another package than "
+                  f"this checkout's (or names none): not reused")
             continue
         shutil.copytree(src, dest)
         rel = os.path.relpath(src, ROOT)
@@ -119,13 +138,15 @@ def reuse(sweep_file, source, jobs, out):
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("name", help="sweep name: configs/sweeps/<name>.yaml -> results/<name>")
-    p.add_argument("--source", default=os.path.join(HERE, "fidelity"))
+    p.add_argument("--source", action="append",
+                   help="a folder of finished cases (default results/fidelity); repeatable")
     p.add_argument("--jobs", type=int, default=int(os.environ.get("JOBS", "1")),
                    help="the --jobs the sweep will run with (decides its threads)")
     p.add_argument("--out", default=None)
     args = p.parse_args(argv)
-    reuse(os.path.join(ROOT, "configs", "sweeps", f"{args.name}.yaml"), args.source, args.jobs,
-          args.out or os.path.join(HERE, args.name))
+    for source in args.source or [os.path.join(HERE, "fidelity")]:
+        reuse(os.path.join(ROOT, "configs", "sweeps", f"{args.name}.yaml"), source, args.jobs,
+              args.out or os.path.join(HERE, args.name))
 
 
 if __name__ == "__main__":

@@ -17,7 +17,9 @@ commit=$(git -C "$here" rev-parse --short HEAD)
 dirty=$(git -C "$here" status --porcelain -- taichi_crusher configs | wc -l)
 if [ "${REUSE:-1}" != 0 ]; then
   mkdir -p "$out"
-  "$py" "$here/results/reuse_cases.py" "$name" --jobs "$jobs" --out "$out"
+  # REUSE_SOURCES="results/fidelity results/sigma0_5seeds": where to look (default fidelity)
+  "$py" "$here/results/reuse_cases.py" "$name" --jobs "$jobs" --out "$out" \
+      $(for s in $REUSE_SOURCES; do echo --source "$here/$s"; done)
 fi
 start=$(date +%s)
 "$py" -m taichi_crusher.cli sweep "$here/configs/sweeps/$name.yaml" --out "$out" --jobs "$jobs" --quiet --resume > "$out.log" 2>&1 || status=$?
@@ -52,10 +54,11 @@ fi
   echo "Figures: psd.png (cumulative PSD per setting, band = range over seeds), p50_p80.png."
   if [ -f "$out/reused.csv" ]; then
     echo
-    echo "$(($(wc -l < "$out/reused.csv") - 1)) of the cases were run before, by results/fidelity, with the same configuration"
-    echo "and package (serial kernels), and were copied in rather than run again: reused.csv lists"
-    echo "them and their source. Their wall and CPU times are in their own summary.csv rows; the"
-    echo "sweep's wall time above covers the other cases."
+    echo "$(($(wc -l < "$out/reused.csv") - 1)) of the cases were run before, with the same configuration and package (serial"
+    echo "kernels), by $(echo ${REUSE_SOURCES:-results/fidelity} | sed 's/ /, /g'), and were copied in rather than run again:"
+    echo "reused.csv lists them and their source (a case from a folder of single cases has that"
+    echo "case's run.md: how, machine, wall and CPU time). Their wall and CPU times are in their"
+    echo "own summary.csv rows; the sweep's wall time above covers the other cases."
   fi
   echo
   echo '```'

@@ -295,8 +295,8 @@ def test_a_sweep_reuses_only_the_same_case_run_serial_by_this_package(tmp_path):
     cases = sweep.Sweep(str(spec)).cases
     src = tmp_path / "fidelity"
 
-    def finished(folder, case, seed=None, stop="all feed exited", mode="serial"):
-        d = src / folder / "cases" / "case_000"
+    def finished(folder, case, seed=None, stop="all feed exited", mode="serial", d=None):
+        d = d or src / folder / "cases" / "case_000"
         d.mkdir(parents=True)
         data = cfg.to_dict(cfg.build(cfg.CrusherConfig, case["data"]))
         data["numerics"].update(kernel_mode=mode, threads=None)
@@ -323,6 +323,15 @@ def test_a_sweep_reuses_only_the_same_case_run_serial_by_this_package(tmp_path):
     (src / "README.md").write_text("The cases ran with the package at commit 0000000; ")
     assert reuse_cases.reuse(str(spec), str(src), jobs=os.cpu_count(),
                              out=str(tmp_path / "o2")) == []
+    # a folder of single cases (<source>/cases/<case>, no README): each case's run.md
+    # names its package; a case of another package is not copied
+    queue = tmp_path / "queue"
+    for case, commit in ((cases[1], head[:7]), (cases[2], "0000000")):
+        finished(None, case, d=queue / "cases" / case["case"])
+        (queue / "cases" / case["case"] / "run.md").write_text(
+            f"Checkout commit x (package identical to {commit} — checked)")
+    rows = reuse_cases.reuse(str(spec), str(queue), jobs=os.cpu_count(), out=str(tmp_path / "o3"))
+    assert [(r["case"], r["package_commit"]) for r in rows] == [(cases[1]["case"], head[:7])]
 
 
 def test_the_sweep_base_is_the_preset_results_fidelity_chose():

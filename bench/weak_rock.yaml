@@ -1,0 +1,7 @@
+# The paper's weakest rock (Fig. 17: sigma0 = 0.8 MPa at d0 = 28 mm) at the sweep
+# preset, 5 seeds: the setting configs/sweeps/sigma0.yaml leaves out for its cost.
+# bench/weak_rock.py runs one of its cases and logs what it costs as it goes.
+base: ../configs/fast.yaml
+axes:
+  breakage.sigma0_ref_mpa: [0.8]
+seeds: [1, 2, 3, 4, 5]

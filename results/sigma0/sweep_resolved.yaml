@@ -1,39 +1,62 @@
-# sweep /work/sw/configs/sweeps/sigma0.yaml (base /work/sw/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
+# sweep /work/main/configs/sweeps/sigma0.yaml (base /work/main/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
 sweep:
   base: ../fast.yaml
   mode: product
   axes:
     breakage.sigma0_ref_mpa:
-    - 0.8
     - 10
     - 20
     - 80
   seeds:
   - 1
   - 2
+  - 3
+  - 4
+  - 5
   set: {}
 cases:
 - case: case_000
   seed: 1
-  breakage.sigma0_ref_mpa: 0.8
+  breakage.sigma0_ref_mpa: 10
 - case: case_001
   seed: 2
-  breakage.sigma0_ref_mpa: 0.8
+  breakage.sigma0_ref_mpa: 10
 - case: case_002
-  seed: 1
+  seed: 3
   breakage.sigma0_ref_mpa: 10
 - case: case_003
-  seed: 2
+  seed: 4
   breakage.sigma0_ref_mpa: 10
 - case: case_004
-  seed: 1
-  breakage.sigma0_ref_mpa: 20
+  seed: 5
+  breakage.sigma0_ref_mpa: 10
 - case: case_005
-  seed: 2
+  seed: 1
   breakage.sigma0_ref_mpa: 20
 - case: case_006
+  seed: 2
+  breakage.sigma0_ref_mpa: 20
+- case: case_007
+  seed: 3
+  breakage.sigma0_ref_mpa: 20
+- case: case_008
+  seed: 4
+  breakage.sigma0_ref_mpa: 20
+- case: case_009
+  seed: 5
+  breakage.sigma0_ref_mpa: 20
+- case: case_010
   seed: 1
   breakage.sigma0_ref_mpa: 80
-- case: case_007
+- case: case_011
   seed: 2
+  breakage.sigma0_ref_mpa: 80
+- case: case_012
+  seed: 3
+  breakage.sigma0_ref_mpa: 80
+- case: case_013
+  seed: 4
+  breakage.sigma0_ref_mpa: 80
+- case: case_014
+  seed: 5
   breakage.sigma0_ref_mpa: 80

@@ -18,10 +18,15 @@ feed:
   n: 200
   d_min_mm: 14.0
   d_max_mm: 28.0
-  seed: 2
+  seed: 1
+  mode: batch
+  choke_level_mm: 80.0
+  top_up_every_s: 0.01
+  psd_sizes_mm: null
+  psd_passing_pct: null
 material:
   density: 2650.0
-  youngs_modulus_gpa: 5.0
+  youngs_modulus_gpa: 70.0
   stiffness_ratio: 1.0
 contact:
   damping_ratio: 0.11
@@ -38,12 +43,12 @@ breakage:
   size_exponent_b: -1.1
   weibull_modulus: 2.65
   d_min_mm: 4.0
-  relaxation: grow
-  freeze_tolerance: 0.01
+  relaxation: expand
   freeze_max_cycles: 5000
-  freeze_energy_tolerance: 0.0001
+  freeze_energy_tolerance: 1.0
   grow_speed_m_s: 0.5
-  seed: 2
+  seed: 1
+  max_events: null
 numerics:
   dt: null
   dt_safety: 0.5
@@ -51,7 +56,7 @@ numerics:
   kernel_mode: auto
   arch: cpu
   precision: f64
-  threads: null
+  threads: 1
   max_speed_m_s: 50.0
 settle:
   max_time_s: 0.3
@@ -63,13 +68,28 @@ output:
   every_s: 0.02
   sieves_mm:
   - 1.0
+  - 1.18
   - 1.4
+  - 1.7
   - 2.0
+  - 2.36
   - 2.8
+  - 3.35
   - 4.0
+  - 4.75
   - 5.6
+  - 6.7
   - 8.0
+  - 9.5
   - 11.2
+  - 13.2
   - 16.0
+  - 19.0
   - 22.4
+  - 26.5
   - 31.5
+  snapshot_every_s: null
+steady:
+  batch_gyrations: 1
+  min_batches: 10
+  window_gyrations: 20

@@ -18,7 +18,7 @@ feed:
   n: 200
   d_min_mm: 14.0
   d_max_mm: 28.0
-  seed: 5
+  seed: 3
   mode: batch
   choke_level_mm: 80.0
   top_up_every_s: 0.01
@@ -38,7 +38,7 @@ breakage:
   enabled: true
   criterion: q
   split: triple
-  sigma0_ref_mpa: 10.0
+  sigma0_ref_mpa: 80.0
   d0_mm: 28.0
   size_exponent_b: -1.1
   weibull_modulus: 2.65
@@ -47,16 +47,16 @@ breakage:
   freeze_max_cycles: 5000
   freeze_energy_tolerance: 1.0
   grow_speed_m_s: 0.5
-  seed: 5
+  seed: 3
   max_events: null
 numerics:
   dt: null
   dt_safety: 0.5
   skin_ratio: 0.2
-  kernel_mode: auto
+  kernel_mode: serial
   arch: cpu
   precision: f64
-  threads: 1
+  threads: null
   max_speed_m_s: 50.0
 settle:
   max_time_s: 0.3

@@ -1,12 +1,16 @@
 # The paper's chamber (Table 1, CSS 15 mm, 300 rpm) run choke fed (docs/choke.md):
 # the feed bin kept filled 60 mm above the concave top with balls of 14-28 mm,
 # breakage with Table 4 strengths (triple split, expand relaxation), E = 5 GPa (the
-# old fast preset; the batch sweeps' preset is now configs/fast.yaml's E = 70 GPa, too
-# slow for the 20 minutes a choke case may take: whether capacity and power depend on E
-# is still to be measured, issue 17) and dt 0.5 of the critical step. The run stops once the exit
-# mass flow and the hold-up are steady and 20 more gyrations have been measured
-# (capacity, power, specific energy, hold-up, window PSD), or at 12 s.
-# Run time: 500 s serial on the 2-core VM (docs/choke.md, Cost).
+# old fast preset; the batch sweeps' preset is configs/fast.yaml's E = 70 GPa, 4.5x
+# slower here, too slow for the 20 minutes a choke case may take) and dt 0.5 of the
+# critical step. Measured at 70 GPa (results/choke/stiffness_check.csv, docs/choke.md):
+# the trends of capacity and product (P50, P80) from 150 to 500 rpm are the stiff rock's
+# within the seed scatter, and capacity, hold-up and P80 within 3.1 % of its values;
+# mantle power and kWh/t are 6.8-10.7x the stiff rock's. The run stops
+# once the exit mass flow and the hold-up are steady and 20 more gyrations have been
+# measured (capacity, power, specific energy, hold-up, window PSD), or at 12 s.
+# Run time: 500 s serial on the 2-core Xeon VM, 800-900 s on the AMD EPYC one
+# (docs/choke.md, Cost).
 scene: crusher
 geometry: {css_mm: 15}
 motion: {speed_rpm: 300}

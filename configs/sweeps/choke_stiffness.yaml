@@ -4,7 +4,8 @@
 # against the same cases at E = 5 GPa (results/choke/speed, seeds 1-3):
 # results/choke_report.py compares capacity, power, hold-up and P80 (issue 17).
 # Measured: 51-56 CPU-minutes a case on the 2-core Xeon VM (session 11), 4.6-6.4x an
-# E = 5 case; 81 CPU-minutes at 500 rpm on the 2-core AMD EPYC VM, 6.5x (session 13).
+# E = 5 case; on the 2-core AMD EPYC VM 98 CPU-minutes at 150 rpm (session 14) and 81 at
+# 500 rpm (session 13), 4.5x the mean of the three E = 5 seeds at each speed.
 base: ../choke.yaml
 axes:
   motion.speed_rpm: [150, 500]

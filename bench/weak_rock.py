@@ -38,7 +38,7 @@ class OverBudget(Exception):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("sweep", help="a sweep YAML (configs/sweeps/...)")
+    p.add_argument("sweep", help="a sweep YAML (bench/weak_rock.yaml, configs/sweeps/...)")
     p.add_argument("case", help="its case name (case_000, ...)")
     p.add_argument("--cpu-s", type=float, default=3600.0, help="CPU seconds before stopping")
     p.add_argument("--out", default=os.path.join(HERE, "results"))

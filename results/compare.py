@@ -568,8 +568,9 @@ def main():
         for text, col, a, b, sign in checks:
             missing = [v for v in (a, b) if v not in mean.index and v not in s[axis].values]
             if missing:
+                why = NOT_RUN.get((name, missing[0]), lambda _: "")(s)
                 lines.append(f"- {text}: **not run**: {axis} = {missing[0]:g} is not in "
-                             f"configs/sweeps/{name}.yaml{NOT_RUN.get((name, missing[0]), lambda _: '')(s)}")
+                             f"configs/sweeps/{name}.yaml{why}")
                 continue
             diff, noise = trend(mean, scatter, col, a, b)
             lines.append(f"- {text}: {col} {a} -> {b} changes by {diff:+.2f} "

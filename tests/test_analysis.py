@@ -476,3 +476,24 @@ def test_choke_strain_power_share_counts_the_window_events_only(tmp_path):
     pd.DataFrame([dict(window_start_s=np.nan, window_end_s=np.nan, mantle_power_kw=np.nan)]
                  ).to_csv(tmp_path / "summary.csv", index=False)
     assert np.isnan(choke_report.strain_power_share(str(tmp_path)))
+
+
+def test_a_paper_setting_left_out_for_its_cost_is_reported_from_its_logged_run(tmp_path,
+                                                                               monkeypatch):
+    """compare.weak_rock_note reads bench/results/weak_rock_case_000.csv (bench/weak_rock.py):
+    the last row's CPU, simulated time, balls and events, and the fall of the time step
+    from the first row; nothing when the log is absent."""
+    import pandas as pd
+    monkeypatch.setattr(compare, "HERE", str(tmp_path / "results"))
+    summary = pd.DataFrame({"simulated_time_s": [1.4, 1.6]})
+    assert compare.weak_rock_note(summary) == ""
+    (tmp_path / "bench" / "results").mkdir(parents=True)
+    pd.DataFrame([dict(cpu_s=5.0, sim_time_s=0.02, dt_s=6e-7, balls=200, breakage_events=0,
+                       phase="settling on wall 2"),
+                  dict(cpu_s=1400.0, sim_time_s=0.14, dt_s=3e-8, balls=4066,
+                       breakage_events=1933, phase="settling on wall 2")]).to_csv(
+        tmp_path / "bench" / "results" / "weak_rock_case_000.csv", index=False)
+    text = compare.weak_rock_note(summary)
+    assert "after 1400 s of CPU simulated 0.140 s" in text
+    assert "the 200 fed balls had become 4066 after 1933 breakage events" in text
+    assert "fallen 20x" in text and "simulated 1.40-1.60 s each" in text

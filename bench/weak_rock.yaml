@@ -1,6 +1,9 @@
 # The paper's weakest rock (Fig. 17: sigma0 = 0.8 MPa at d0 = 28 mm) at the sweep
 # preset, 5 seeds: the setting configs/sweeps/sigma0.yaml leaves out for its cost.
 # bench/weak_rock.py runs one of its cases and logs what it costs as it goes.
+# bench/results/weak_rock_case_000.csv was logged at 33e35f5 (its commit column) as
+# case_000 of configs/sweeps/sigma0.yaml, then 0.8-80 MPa: the same resolved
+# configuration as this file's case_000 (0.8 MPa, seed 1), stopped after 2,476 s of CPU.
 base: ../configs/fast.yaml
 axes:
   breakage.sigma0_ref_mpa: [0.8]

@@ -118,13 +118,12 @@ def reuse(sweep_file, source, jobs, out):
         src = found.get(key) if key is not None else None
         if src is None or os.path.exists(dest):
             continue
-        commit = case_commit(src, readme_commit)
+        commit, rel = case_commit(src, readme_commit), os.path.relpath(src, ROOT)
         if commit is None:
-            print(f"{c['case']}: {os.path.relpath(src, ROOT)} ran with another package than "
-                  f"this checkout's (or names none): not reused")
+            print(f"{c['case']}: {rel} ran with another package than this checkout's (or "
+                  f"names none): not reused")
             continue
         shutil.copytree(src, dest)
-        rel = os.path.relpath(src, ROOT)
         rows.append({"case": c["case"], "source": rel, "package_commit": commit})
         print(f"{c['case']}: reused {rel}")
     if rows:

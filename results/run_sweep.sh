@@ -18,8 +18,9 @@ dirty=$(git -C "$here" status --porcelain -- taichi_crusher configs | wc -l)
 if [ "${REUSE:-1}" != 0 ]; then
   mkdir -p "$out"
   # REUSE_SOURCES="results/fidelity results/sigma0_5seeds": where to look (default fidelity)
-  "$py" "$here/results/reuse_cases.py" "$name" --jobs "$jobs" --out "$out" \
-      $(for s in $REUSE_SOURCES; do echo --source "$here/$s"; done)
+  sources=()
+  for s in $REUSE_SOURCES; do sources+=(--source "$here/$s"); done
+  "$py" "$here/results/reuse_cases.py" "$name" --jobs "$jobs" --out "$out" "${sources[@]}"
 fi
 start=$(date +%s)
 "$py" -m taichi_crusher.cli sweep "$here/configs/sweeps/$name.yaml" --out "$out" --jobs "$jobs" --quiet --resume > "$out.log" 2>&1 || status=$?

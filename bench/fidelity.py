@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from taichi_crusher import psd as stats, sweep
+from taichi_crusher import findings, psd as stats, sweep
 from taichi_crusher.io import write_csv, write_text
 import mechanism
 import relaxation
@@ -40,28 +40,24 @@ from throughput import machine
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-#: finding: (key, first setting, second setting, what the paper reports)
-FINDINGS = {
-    "css": ("geometry.css_mm", 12, 18, "larger CSS, coarser product, fewer events"),
-    "speed": ("motion.speed_rpm", 200, 350, "faster, finer product"),
-    "split": ("breakage.split", "triple", "equal", "equal split, coarser (no fines)"),
-    # sigma0 from the sweep's 10 MPa, not its 0.8: at the paper's fidelity one seed at
-    # 0.8 MPa ran 87 CPU-minutes without finishing (session of 2026-12-15), more than a
-    # whole finding costs; 0.8 MPa stays in the 5-seed sweep (configs/sweeps/sigma0.yaml)
-    "sigma0": ("breakage.sigma0_ref_mpa", 10, 80, "stronger rock, coarser, fewer events"),
-    "b": ("breakage.size_exponent_b", -0.5, -1.7, "larger |b|, less breakage (Fig. 19)"),
-    "m": ("breakage.weibull_modulus", 2.65, 5.0, "larger m, (weakly) less breakage"),
-}
-STRENGTH = ("sigma0", "b", "m")
+#: finding: (key, first setting, second setting, what the paper reports), from the one
+#: list of the paper's findings (taichi_crusher/findings.py)
+FINDINGS = {n: (f.key, f.first, f.second, f.paper) for n, f in findings.FINDINGS.items()}
+STRENGTH = findings.STRENGTH
 PRESETS = {
     "paper": {},
     "paper_freeze": {"breakage.relaxation": "freeze", "breakage.max_events": 5000},
+    # the strength findings again with fragments at full size from birth (issue 30 item 4)
+    "paper_memory": {"breakage.relaxation": "memory"},
     "fast": {"material.youngs_modulus_gpa": 5, "numerics.dt_safety": 0.5},
     "E70_dt05": {"numerics.dt_safety": 0.5},
     "E10_dt05": {"material.youngs_modulus_gpa": 10, "numerics.dt_safety": 0.5},
     "E20_dt05": {"material.youngs_modulus_gpa": 20, "numerics.dt_safety": 0.5},
     "E40_dt05": {"material.youngs_modulus_gpa": 40, "numerics.dt_safety": 0.5},
 }
+#: presets that change the relaxation, not the speed: they run the strength findings only
+#: and are no candidate for the sweeps' preset
+RELAXATIONS = ("paper_freeze", "paper_memory")
 STATS = ("P50_mm", "P80_mm", "passing_8mm", "passing_finest", "events")
 MECH_COLS = ["folder", "setting", "seeds", "events", "nip_pct", "one_wall_pct", "bed_pct",
              "settling_pct", "closing_pct", "q_over_threshold_median", "q_over_threshold_gt2_pct",
@@ -109,7 +105,7 @@ def canonical(preset, finding, which):
     if not is_reference(finding, which):
         return finding, which
     for f in FINDINGS:
-        if preset == "paper_freeze" and f not in STRENGTH:
+        if preset in RELAXATIONS and f not in STRENGTH:
             continue
         for w in SETTINGS:
             if is_reference(f, w):
@@ -258,6 +254,40 @@ def verdicts(eff):
     return pd.DataFrame(rows)
 
 
+def paper_verdicts(eff):
+    """Per preset, finding and judged statistic: the effect against the paper's sign
+    (taichi_crusher/findings.py: reproduced only beyond the seed scatter)."""
+    rows = []
+    for _, r in eff.iterrows():
+        for col, sign in findings.FINDINGS[r["finding"]].signs:
+            rows.append(dict(preset=r["preset"], finding=r["finding"], change=r["change"],
+                             seeds=r["seeds"], statistic=col, effect=r[col],
+                             scatter=r[f"{col}_scatter"],
+                             verdict=findings.verdict(r[col], r[f"{col}_scatter"], sign)))
+    return pd.DataFrame(rows)
+
+
+RANK_STATS = ("P50_mm", "P80_mm", "events", "passing_8mm")
+
+
+def rankings(eff):
+    """Per preset that ran all three strength findings: |effect| (scatter) of b, sigma0
+    and m per statistic, the order found and whether it is the paper's (b > sigma0 > m,
+    each step beyond the two scatters)."""
+    rows = []
+    for preset, g in eff.groupby("preset", sort=False):
+        g = g.set_index("finding")
+        if not set(findings.RANKING) <= set(g.index):
+            continue
+        for col in RANK_STATS:
+            sizes = {n: (abs(g.loc[n, col]), g.loc[n, f"{col}_scatter"]) for n in findings.RANKING}
+            found, text = findings.rank_verdict({n: {col: v} for n, v in sizes.items()}, col)
+            rows.append(dict(preset=preset, statistic=col,
+                             **{n: f"{v[0]:.2f} ({v[1]:.2f})" for n, v in sizes.items()},
+                             order_found=found, verdict=text))
+    return pd.DataFrame(rows)
+
+
 def levels(table):
     """Per candidate preset, finding and setting: each statistic's mean minus the mean
     at the paper's fidelity, and whether it lies within the two seed ranges summed
@@ -294,7 +324,7 @@ def preset_choice(table, ver, lev):
     done = table[table["finished"]]
     ref = done[done["preset"] == "paper"].set_index(["finding", "setting", "seed"])["cpu_s"]
     rows = []
-    for preset in [p for p in PRESETS if p not in ("paper", "paper_freeze")]:
+    for preset in [p for p in PRESETS if p not in ("paper",) + RELAXATIONS]:
         mine = done[done["preset"] == preset].set_index(["finding", "setting", "seed"])["cpu_s"]
         if mine.empty:
             continue
@@ -395,13 +425,16 @@ def main():
                         "mass at the paper's fidelity)")
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--compare-only", action="store_true")
+    p.add_argument("--reference", default=None, metavar="EFFECTS.csv",
+                   help="another folder's effects.csv whose 'paper' rows (the paper's fidelity) "
+                        "join this one's for the comparisons, for the findings run here")
     p.add_argument("--runs-commit", default=None,
                    help="with --compare-only: the commit whose package ran the cases (the "
                         "README checks that taichi_crusher/ is the same at this commit)")
     args = p.parse_args()
     started = time.time()
     plan = [(pr, f, w) for pr in args.presets for f in args.findings for w in args.settings
-            if pr != "paper_freeze" or f in STRENGTH]
+            if pr not in RELAXATIONS or f in STRENGTH]
     if not args.compare_only:
         for preset, finding, which in plan:
             run_case_set(preset, finding, which, args.seeds, args.out, args.jobs)
@@ -415,7 +448,12 @@ def main():
     table = pd.concat([cases(args.out, pr, f, w, args.finest_mm) for pr, f, w in done],
                       ignore_index=True)
     eff = effects(table)
+    if args.reference and "paper" not in set(eff["preset"]):
+        ref = pd.read_csv(args.reference)
+        ref = ref[(ref["preset"] == "paper") & ref["finding"].isin(set(eff["finding"]))]
+        eff = pd.concat([ref[eff.columns], eff], ignore_index=True)
     ver = verdicts(eff)
+    judged, ranked = paper_verdicts(eff), rankings(eff)
     lev = levels(table)
     mech_cases, mech_events = [], []
     # the freeze's cascades are how those runs failed, not breakages of a run that made
@@ -436,6 +474,9 @@ def main():
         write_csv(frz, os.path.join(args.out, "freeze_cases.csv"))
     write_csv(eff, os.path.join(args.out, "effects.csv"))
     write_csv(ver, os.path.join(args.out, "verdicts.csv"))
+    write_csv(judged, os.path.join(args.out, "paper_verdicts.csv"))
+    if len(ranked):
+        write_csv(ranked, os.path.join(args.out, "ranking.csv"))
     write_csv(lev, os.path.join(args.out, "levels.csv"))
     choice, chosen = preset_choice(table, ver, lev)
     write_csv(choice, os.path.join(args.out, "preset_choice.csv"))
@@ -444,10 +485,12 @@ def main():
     cols = ["preset", "finding", "change", "seeds", "failed"]
     for c in STATS:
         cols += [c, f"{c}_scatter"]
+    ref_note = (f" The rows of preset paper are {args.reference}'s (the paper's fidelity, "
+                f"run there)." if args.reference and "paper" not in args.presets else "")
     text = f"""# The paper's findings at its fidelity and with preset candidates
 
 Made by `python bench/fidelity.py --out {args.out} --presets {' '.join(args.presets)}
---findings {' '.join(args.findings)} --settings {' '.join(args.settings)} --seeds {' '.join(map(str, args.seeds))} --jobs {args.jobs}{' --compare-only' if args.compare_only else ''}`
+--findings {' '.join(args.findings)} --settings {' '.join(args.settings)} --seeds {' '.join(map(str, args.seeds))} --jobs {args.jobs}{' --compare-only' if args.compare_only else ''}{' --reference ' + args.reference if args.reference else ''}`
 at commit {this_commit()} ({time.time() - started:.0f} s wall for this call; machine: {machine()}).
 {package_note(args.runs_commit)}{' The case sets were run before by the same command without --compare-only, one (preset, finding, --settings) per call, two calls side by side (each case serial on one core).' if args.compare_only else ''}
 Base: configs/paper.yaml (E = 70 GPa, dt safety 0.2, default relaxation); presets:
@@ -469,7 +512,20 @@ passing_finest at {args.finest_mm} mm.
 
 {md(eff, cols)}
 
-effects.png: the same effects as bars, one per preset, error bar = scatter.
+effects.png: the same effects as bars, one per preset, error bar = scatter.{ref_note}
+
+## Each effect against the paper
+
+The paper's sign for each statistic (taichi_crusher/findings.py); reproduced only when
+the effect has that sign and exceeds its scatter (paper_verdicts.csv).
+
+{md(judged, list(judged.columns)) if len(judged) else ''}
+
+## Ranking of the strength parameters: b > sigma0 > m
+
+|effect| (scatter) per preset that ran all three (ranking.csv).
+
+{md(ranked, list(ranked.columns)) if len(ranked) else 'no preset has run all three yet'}
 
 ## The paper's freeze (paper_freeze), case by case
 

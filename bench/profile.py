@@ -12,7 +12,7 @@ kernel launched from the breakage pass counts as a kernel):
   breakage pass      Breaker.__call__ on the host (axes, fragments, event log)
   freeze             relax.freeze on the host (its cycles are stepping kernels)
   store round trips  ParticleStore.to_numpy / from_numpy (fields <-> numpy)
-  setup              crusher.build (geometry, feed placement, fields)
+  setup              scene.build (geometry, feed placement, fields)
   writing tables     io.write_csv / write_yaml
   other host         the rest: the run loop, output rows, checks
 
@@ -37,7 +37,7 @@ import time
 import pandas as pd
 
 import taichi_crusher
-from taichi_crusher import breakage, crusher, engine, io, relax, state
+from taichi_crusher import breakage, crusher, engine, io, relax, scene, state
 from taichi_crusher import config as cfg
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -46,7 +46,7 @@ HOST_PARTS = {
     "breakage pass": [(breakage.Breaker, "__call__")],
     "freeze": [(relax, "freeze")],
     "store round trips": [(state.ParticleStore, "to_numpy"), (state.ParticleStore, "from_numpy")],
-    "setup": [(crusher, "build")],
+    "setup": [(scene, "build")],
     "writing tables": [(io, "write_csv"), (io, "write_yaml")],
 }
 KERNEL_PARTS = {"stepping kernels": ["advance_serial", "advance_threads", "advance_parallel"],

@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from taichi_crusher import config as cfg
-from taichi_crusher import crusher, progress, sweep
+from taichi_crusher import crusher, progress, scene, sweep
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 COLUMNS = ["wall_s", "cpu_s", "sim_time_s", "steps", "dt_s", "balls", "breakage_events",
@@ -60,7 +60,7 @@ def main():
     out = csv.DictWriter(fh, COLUMNS)
     out.writeheader()
     held = {}
-    build = crusher.build
+    build = scene.build
 
     def build_and_keep(c):              # the run's Simulation, to read its state
         made = build(c)
@@ -95,7 +95,7 @@ def main():
         def close(self, stop=None):
             pass
 
-    crusher.build, progress.RunBar = build_and_keep, Recorder
+    scene.build, progress.RunBar = build_and_keep, Recorder
     try:
         with tempfile.TemporaryDirectory() as scratch:
             summary = crusher.run(conf, scratch, progress=lambda m: None, bar=True)

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from taichi_crusher import sweep
+from taichi_crusher.findings import FINDINGS, RANKING, rank_verdict, verdict
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -101,20 +102,6 @@ def trend(mean, scatter, col, a, b):
     return diff, noise
 
 
-def verdict(diff, noise, sign):
-    """sign +1 / -1: the paper's direction; 0: the paper finds no (or little) effect."""
-    if np.isnan(diff):
-        return "no data: every run of one of the two settings failed"
-    if np.isnan(noise):
-        return "not judged: one setting has a single seed (its scatter is unknown)"
-    if sign == 0:
-        return ("reproduced: no effect larger than the seed scatter" if abs(diff) <= noise
-                else "not reproduced: an effect larger than the seed scatter")
-    there = np.sign(diff) == sign
-    return ("reproduced" if there and abs(diff) > noise else
-            "same direction, within the seed scatter" if there else "not reproduced")
-
-
 def weak_rock_note(summary):
     """Why configs/sweeps/sigma0.yaml has no 0.8 MPa, from what bench/weak_rock.py logged
     of one such case (empty when it has not run), beside the simulated time the sweep's
@@ -142,10 +129,9 @@ def weak_rock_note(summary):
 NOT_RUN = {("sigma0", 0.8): weak_rock_note}
 
 
-#: the paper's strength parameters, strongest first (its conclusion: b most, m least)
-PAPER_RANKING = (("b", "size_exponent", "breakage.size_exponent_b", -0.5, -1.7),
-                 ("sigma0", "sigma0", "breakage.sigma0_ref_mpa", 10.0, 80.0),
-                 ("m", "weibull_modulus", "breakage.weibull_modulus", 2.65, 5.0))
+#: the paper's strength parameters, strongest first: (name, sweep, key, first, second)
+PAPER_RANKING = tuple((n, FINDINGS[n].sweep, FINDINGS[n].key, FINDINGS[n].first,
+                       FINDINGS[n].second) for n in RANKING)
 RANK_STATS = ("P50_mm", "P80_mm", "breakage_events", "psd_shift_pct")
 
 
@@ -182,27 +168,6 @@ def strength_effects(loaded):
     return out
 
 
-def rank_verdict(effects, stat):
-    """Does |effect| fall in the paper's order (b > sigma0 > m) for one statistic,
-    each step beyond the sum of the two scatters? Returns (order found, verdict)."""
-    names = [n for n, *_ in PAPER_RANKING]
-    if any(n not in effects or np.isnan(effects[n][stat][0]) for n in names):
-        return "", "no data"
-    size = {n: effects[n][stat][0] for n in names}
-    found = " > ".join(sorted(names, key=lambda n: -size[n]))
-    if any(np.isnan(effects[n][stat][1]) for n in names):
-        return found, "not judged: a setting with a single seed (scatter unknown)"
-    steps = list(zip(names[:-1], names[1:]))
-    right = all(size[hi] > size[lo] for hi, lo in steps)
-    clear = all(size[hi] - size[lo] > effects[hi][stat][1] + effects[lo][stat][1]
-                for hi, lo in steps)
-    if right and clear:
-        return found, "reproduced"
-    if right:
-        return found, "same order, within the seed scatter"
-    return found, "not reproduced"
-
-
 def ranking_lines(loaded):
     effects = strength_effects(loaded)
     lines = ["## Ranking of the strength parameters: b > sigma0 > m", "",
@@ -233,14 +198,7 @@ def ranking_lines(loaded):
 
 #: per finding of results/fidelity (bench/fidelity.py, first setting -> second): the
 #: statistics judged and the paper's sign (0: the paper finds little or no effect)
-FIDELITY_CHECKS = {
-    "css": [("P50_mm", +1), ("P80_mm", +1), ("events", -1)],
-    "speed": [("P50_mm", -1), ("P80_mm", -1), ("events", +1)],
-    "split": [("passing_8mm", -1), ("passing_finest", -1)],
-    "sigma0": [("P50_mm", +1), ("P80_mm", +1), ("events", -1)],
-    "b": [("P50_mm", +1), ("P80_mm", +1), ("events", -1)],
-    "m": [("P50_mm", 0), ("P80_mm", 0), ("events", 0)],
-}
+FIDELITY_CHECKS = {n: f.signs for n, f in FINDINGS.items()}
 
 
 def fidelity_lines():
@@ -577,44 +535,26 @@ def main():
                          f"(scatter {noise:.2f}): **{verdict(diff, noise, sign)}**")
         lines.append("")
 
-    section("CSS (Fig. 13): smaller CSS, finer product", "css", "geometry.css_mm",
-            [("P50 falls from CSS 18 to 12", "P50_mm", 18, 12, -1),
-             ("P80 falls from CSS 18 to 12", "P80_mm", 18, 12, -1),
-             ("more breakage at CSS 12", "breakage_events", 18, 12, +1)])
-    section("Eccentric speed (Fig. 14): faster, finer product", "speed", "motion.speed_rpm",
-            [("P50 falls from 200 to 350 rpm", "P50_mm", 200, 350, -1),
-             ("P80 falls from 200 to 350 rpm", "P80_mm", 200, 350, -1),
-             ("more breakage at 350 rpm", "breakage_events", 200, 350, +1)])
-    section("Split (Fig. 15): equal split, far fewer fines", "split", "breakage.split",
-            [("fewer fines (passing 8 mm) with the equal split", "passing_8mm", "triple",
-              "equal", -1)])
-    data = load("split")
-    if data is not None:
-        s, psd = data
-        done = s[~sweep.failed(s)]
-        shape, gap = split_shape_lines(psd[psd["case"].isin(done["case"])]
-                                       .merge(done[["case", "breakage.split"]], on="case"))
-        lines.extend(shape)
-        if gap is not None and gap[3].startswith("not reproduced"):
-            notes.append(f"split, beyond the fines (5-seed sweep, section Split): the paper's "
-                         f"curves above 6 mm nearly overlap; here they part by up to "
-                         f"{gap[0]:.2f} % passing at {gap[1]:g} mm (scatter "
-                         f"{gap[2]:.2f}): the two products differ in the middle of the curve, "
-                         f"not only in the fines." +
-                         split_pieces_sentence(float(done["oss_measured_mm"].mean())))
-    section("sigma0 (Fig. 17): 10 and 20 MPa close; 0.8 finer; 80 coarser", "sigma0",
-            "breakage.sigma0_ref_mpa",
-            [("0.8 MPa finer than 10 MPa", "P50_mm", 10.0, 0.8, -1),
-             ("80 MPa coarser than 20 MPa", "P50_mm", 20.0, 80.0, +1),
-             ("10 and 20 MPa nearly overlap", "P50_mm", 10.0, 20.0, 0)])
-    section("Size exponent b (Fig. 19): larger |b|, less breakage", "size_exponent",
-            "breakage.size_exponent_b",
-            [("fewer events at b = -1.7 than at -0.5", "breakage_events", -0.5, -1.7, -1),
-             ("coarser product at b = -1.7", "P50_mm", -0.5, -1.7, +1)])
-    section("Weibull modulus m (Fig. 20): barely matters", "weibull_modulus",
-            "breakage.weibull_modulus",
-            [("m barely matters: P50 from m = 2.65 to 5", "P50_mm", 2.65, 5.0, 0),
-             ("m barely matters: P80 from m = 2.65 to 5", "P80_mm", 2.65, 5.0, 0)])
+    def split_lines():
+        data = load("split")
+        if data is not None:
+            s, psd = data
+            done = s[~sweep.failed(s)]
+            shape, gap = split_shape_lines(psd[psd["case"].isin(done["case"])]
+                                           .merge(done[["case", "breakage.split"]], on="case"))
+            lines.extend(shape)
+            if gap is not None and gap[3].startswith("not reproduced"):
+                notes.append(f"split, beyond the fines (5-seed sweep, section Split): the paper's "
+                             f"curves above 6 mm nearly overlap; here they part by up to "
+                             f"{gap[0]:.2f} % passing at {gap[1]:g} mm (scatter "
+                             f"{gap[2]:.2f}): the two products differ in the middle of the curve, "
+                             f"not only in the fines." +
+                             split_pieces_sentence(float(done["oss_measured_mm"].mean())))
+
+    for f in FINDINGS.values():
+        section(f.title, f.sweep, f.key, f.checks)
+        if f.name == "split":
+            split_lines()
     lines.extend(ranking_lines({name: load(name) for _, name, *_ in PAPER_RANKING}))
     lines.extend(fidelity_lines())
     lines.extend(mechanism_lines())

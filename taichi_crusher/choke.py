@@ -34,7 +34,6 @@ import pandas as pd
 
 from . import config as cfg
 from . import checkpoint, feed, loop, psd as stats, scene, steady
-from .loop import Stopwatch
 from .progress import counted, run_bar
 from .simulation import SimulationError
 
@@ -123,49 +122,40 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False, resume=Fals
     return Choke(conf, out_dir, progress, bar, resume).run()
 
 
-class Choke:
+class Choke(scene.Run):
     """One choke-fed run: its scene and feeder, what it has recorded, its loop.Phase."""
 
+    kind = "choke"
+
     def __init__(self, conf, out_dir, progress, bar, resume):
-        self.conf, self.out_dir, self.progress = conf, out_dir, progress
-        ck = checkpoint.resume_point(conf, out_dir, "choke", resume)
-        self.clock = Stopwatch()
-        self.sim, self.geo, _, self.breaker = scene.build(conf)
+        super().__init__(conf, out_dir, progress, resume)
         self.feeder = Feeder(conf, self.geo, self.breaker)
-        self.period = 2.0 * math.pi / conf.motion.w_ecc
-        per_gyration = max(1, int(round(self.period / conf.feed.top_up_every_s)))
-        self.interval = self.period / per_gyration
+        period = 2.0 * math.pi / conf.motion.w_ecc
+        per_gyration = max(1, int(round(period / conf.feed.top_up_every_s)))
+        self.interval = period / per_gyration
         self.batch_len = conf.steady.batch_gyrations * per_gyration      # intervals per batch
         self.window_len = conf.steady.window_gyrations * per_gyration
-        self.saver = checkpoint.checkpointer(conf, out_dir, "choke")
-        self.out, self.rows = scene.Products(), []
         self.state = None                             # steady.SteadyState of the last batch
         self.window = None                            # (first row, last row) of the window
-        self.resumed = ck is not None
-        if ck is not None:
-            h = ck.host
-            checkpoint.restore(self.sim, ck)
-            scene.restore_breaker(self.breaker, h["breaker"])
+        h = self.restore()
+        self.resumed = h is not None
+        if h is not None:
             self.feeder.restore(h["feeder"])
-            self.out, self.rows = scene.Products(**h["products"]), h["rows"]
             self.window = tuple(h["window"]) if h["window"] is not None else None
             self.state = steady.SteadyState(**h["state"]) if h["state"] is not None else None
-            self.clock = Stopwatch(h["wall_s"], h["cpu_s"])
-            progress(f"resumed from {ck.path} at t = {self.sim.time:.3f} s")
+            progress(f"resumed from {self.resumed_from.path} at t = {self.sim.time:.3f} s")
         self.meter = run_bar(bar, conf.stop.time_s)
 
     def host(self):
-        """The state a checkpoint keeps beside the simulation's."""
-        return dict(products=self.out.state(), rows=self.rows, window=self.window,
+        return dict(super().host(), window=self.window,
                     state=dataclasses.asdict(self.state) if self.state is not None else None,
-                    breaker=scene.breaker_state(self.breaker), feeder=self.feeder.state(),
-                    wall_s=self.clock.wall(), cpu_s=self.clock.cpu())
+                    feeder=self.feeder.state())
 
     # ---------------------------------------------------------------- operations
 
     def record(self, level, added):
         """Collect the exits and append a time-series row."""
-        sim, geo, feeder, breaker = self.sim, self.geo, self.feeder, self.breaker
+        sim, geo, feeder = self.sim, self.geo, self.feeder
         self.out.collect(sim)
         b = sim.balls()
         z = b["x"][:, 2]
@@ -177,7 +167,7 @@ class Choke:
                               holdup_kg=float(np.sum(b["mass"][in_chamber])),
                               machine_kg=float(np.sum(b["mass"])), balls_in_machine=len(z),
                               feed_level_mm=1e3 * level, mantle_work_j=work,
-                              events=len(breaker.events) if breaker else 0))
+                              events=self.events()))
 
     def feed_and_record(self):
         self.record(*self.feeder.top_up(self.sim))
@@ -233,11 +223,73 @@ class Choke:
             if not self.rows:
                 self.record(0.0, 0)
         self.meter.close(stop)
-        summary = write(self.conf, self.out_dir, sim, self.geo, self.breaker, self.feeder,
-                        self.rows, self.out.table(), self.window, self.batch_len, self.state,
-                        stop, failure, self.clock)
+        summary = self.write(stop, failure)
         self.saver.remove()       # finished: a failed run keeps its checkpoints to look into
         return summary
+
+    def write(self, stop, failure):
+        """The run's tables and summary (scene.finish) from what it recorded: batches, the
+        measuring window's capacity, power and kWh/t with their confidence intervals."""
+        conf, sim, geo, breaker, feeder = self.conf, self.sim, self.geo, self.breaker, self.feeder
+        rows, window, batch_len, state = self.rows, self.window, self.batch_len, self.state
+        ts = pd.DataFrame(rows)
+        prod = self.out.table()
+        retained = scene.retained_table(sim)
+        flow, hold = batches(rows, batch_len)
+        t = ts["time_s"].to_numpy()
+        edges = t[::batch_len]
+        steady_from = state.start if state is not None and state.steady else len(flow)
+        bt = pd.DataFrame(dict(start_s=edges[:-1], end_s=edges[1:], exit_flow_kg_s=flow,
+                               holdup_kg=hold, steady=np.arange(len(flow)) >= steady_from))
+        fed, out_mass = feeder.fed_mass, float(prod["mass_kg"].sum())
+        inside = float(retained["mass_kg"].sum())
+        summary = dict(stop_reason=stop, feed_mode="choke", fed_mass_kg=fed,
+                       fed_balls=feeder.fed_balls, product_mass_kg=out_mass,
+                       retained_mass_kg=inside,
+                       mass_balance_error=(fed - out_mass - inside) / fed if fed > 0 else 0.0,
+                       steady_from_s=float(edges[steady_from]) if steady_from < len(edges) - 1
+                       else np.nan)
+        win = pd.DataFrame(columns=prod.columns)
+        if window is not None and window[1] < len(ts):
+            a, z = ts.iloc[window[0]], ts.iloc[window[1]]
+            span = z["time_s"] - a["time_s"]
+            win = prod[(prod["exit_time_s"] > a["time_s"]) & (prod["exit_time_s"] <= z["time_s"])]
+            w_edges = t[window[0]:window[1] + 1:batch_len]
+            cap = steady.mean_ci(steady.batch_rates(t, ts["mass_exited_kg"].to_numpy(), w_edges))
+            hci = steady.mean_ci(steady.batch_averages(t, ts["holdup_kg"].to_numpy(), w_edges))
+            work = float(z["mantle_work_j"] - a["mantle_work_j"])
+            mass = float(win["mass_kg"].sum())
+            events = int(z["events"] - a["events"])
+            _, sizes = stats.product_statistics(win["diameter_mm"].to_numpy(),
+                                                win["mass_kg"].to_numpy(), feeder.fed_d,
+                                                feeder.fed_m, conf.output.sieves_mm)
+            summary.update(
+                window_start_s=float(a["time_s"]), window_end_s=float(z["time_s"]),
+                capacity_t_h=3.6 * cap.mean, capacity_ci_t_h=3.6 * cap.half_width,
+                capacity_batches=cap.batches, window_product_kg=mass,
+                window_capacity_t_h=3.6 * mass / span,
+                mantle_power_kw=work / span / 1e3,
+                specific_energy_kwh_t=work / mass / 3600.0 if mass > 0 else np.nan,
+                holdup_kg=hci.mean, holdup_ci_kg=hci.half_width,
+                window_events=events, events_per_t=events / (mass / 1e3) if mass > 0 else np.nan,
+                **sizes)
+        wall = self.clock.wall()
+        summary.update(simulated_time_s=sim.time, breakage_events=self.events(),
+                       ejected_fines=len(sim.ejected),
+                       ejected_fines_kg=sum(e["mass_kg"] for e in sim.ejected),
+                       final_balls=len(retained), steps=sim.steps, dt_s=sim.dt,
+                       wall_time_s=wall, cpu_time_s=self.clock.cpu(),
+                       particle_steps_per_s=float(np.sum(np.diff(ts["steps"]) *
+                                                         ts["balls_in_machine"].to_numpy()[1:]))
+                       / max(wall, 1e-300),
+                       css_measured_mm=geo.css_measured * 1e3,
+                       oss_measured_mm=geo.oss_measured * 1e3)
+        psd, _ = stats.product_statistics(win["diameter_mm"].to_numpy(), win["mass_kg"].to_numpy(),
+                                          feeder.fed_d, feeder.fed_m, conf.output.sieves_mm)
+        return scene.finish(conf, self.out_dir, dict(product=prod, window_product=win, psd=psd,
+                                                     timeseries=ts, batches=bt,
+                                                     retained=retained),
+                            summary, breaker, failure)
 
 
 def batches(rows, batch_len):
@@ -249,62 +301,3 @@ def batches(rows, batch_len):
         return np.zeros(0), np.zeros(0)
     return (steady.batch_rates(t, ts["mass_exited_kg"].to_numpy(), edges),
             steady.batch_averages(t, ts["holdup_kg"].to_numpy(), edges))
-
-
-def write(conf, out_dir, sim, geo, breaker, feeder, rows, product, window, batch_len, state,
-          stop, failure, clock):
-    ts = pd.DataFrame(rows)
-    prod = product
-    retained = scene.retained_table(sim)
-    flow, hold = batches(rows, batch_len)
-    t = ts["time_s"].to_numpy()
-    edges = t[::batch_len]
-    steady_from = state.start if state is not None and state.steady else len(flow)
-    bt = pd.DataFrame(dict(start_s=edges[:-1], end_s=edges[1:], exit_flow_kg_s=flow,
-                           holdup_kg=hold, steady=np.arange(len(flow)) >= steady_from))
-    fed, out_mass = feeder.fed_mass, float(prod["mass_kg"].sum())
-    inside = float(retained["mass_kg"].sum())
-    summary = dict(stop_reason=stop, feed_mode="choke", fed_mass_kg=fed,
-                   fed_balls=feeder.fed_balls, product_mass_kg=out_mass,
-                   retained_mass_kg=inside,
-                   mass_balance_error=(fed - out_mass - inside) / fed if fed > 0 else 0.0,
-                   steady_from_s=float(edges[steady_from]) if steady_from < len(edges) - 1
-                   else np.nan)
-    win = pd.DataFrame(columns=prod.columns)
-    if window is not None and window[1] < len(ts):
-        a, z = ts.iloc[window[0]], ts.iloc[window[1]]
-        span = z["time_s"] - a["time_s"]
-        win = prod[(prod["exit_time_s"] > a["time_s"]) & (prod["exit_time_s"] <= z["time_s"])]
-        w_edges = t[window[0]:window[1] + 1:batch_len]
-        cap = steady.mean_ci(steady.batch_rates(t, ts["mass_exited_kg"].to_numpy(), w_edges))
-        hci = steady.mean_ci(steady.batch_averages(t, ts["holdup_kg"].to_numpy(), w_edges))
-        work = float(z["mantle_work_j"] - a["mantle_work_j"])
-        mass = float(win["mass_kg"].sum())
-        events = int(z["events"] - a["events"])
-        _, sizes = stats.product_statistics(win["diameter_mm"].to_numpy(),
-                                            win["mass_kg"].to_numpy(), feeder.fed_d,
-                                            feeder.fed_m, conf.output.sieves_mm)
-        summary.update(
-            window_start_s=float(a["time_s"]), window_end_s=float(z["time_s"]),
-            capacity_t_h=3.6 * cap.mean, capacity_ci_t_h=3.6 * cap.half_width,
-            capacity_batches=cap.batches, window_product_kg=mass,
-            window_capacity_t_h=3.6 * mass / span,
-            mantle_power_kw=work / span / 1e3,
-            specific_energy_kwh_t=work / mass / 3600.0 if mass > 0 else np.nan,
-            holdup_kg=hci.mean, holdup_ci_kg=hci.half_width,
-            window_events=events, events_per_t=events / (mass / 1e3) if mass > 0 else np.nan,
-            **sizes)
-    summary.update(simulated_time_s=sim.time, breakage_events=len(breaker.events) if breaker
-                   else 0, ejected_fines=len(sim.ejected),
-                   ejected_fines_kg=sum(e["mass_kg"] for e in sim.ejected),
-                   final_balls=len(retained), steps=sim.steps, dt_s=sim.dt,
-                   wall_time_s=clock.wall(), cpu_time_s=clock.cpu(),
-                   particle_steps_per_s=float(np.sum(np.diff(ts["steps"]) *
-                                                     ts["balls_in_machine"].to_numpy()[1:]))
-                   / max(clock.wall(), 1e-300),
-                   css_measured_mm=geo.css_measured * 1e3, oss_measured_mm=geo.oss_measured * 1e3)
-    psd, _ = stats.product_statistics(win["diameter_mm"].to_numpy(), win["mass_kg"].to_numpy(),
-                                      feeder.fed_d, feeder.fed_m, conf.output.sieves_mm)
-    return scene.finish(conf, out_dir, dict(product=prod, window_product=win, psd=psd,
-                                              timeseries=ts, batches=bt, retained=retained),
-                          summary, breaker, failure)

@@ -1,6 +1,6 @@
 """The contact laws as small Taichi functions: PFC's linear law and Hertz-Mindlin.
 
-The engine compiles one of them in (``Engine(..., law=...)``, config
+The engine compiles one of them in (``Shape.law``, config
 ``contact.model``); both share the shear spring, its Coulomb cap and the dashpots,
 and both read the same two per-body moduli, combined like springs in series,
 ``series(a, b) = a b / (a + b)``:
@@ -139,7 +139,7 @@ def normal_energy(law: ti.template(), kn, rstar, delta):
     return energy
 
 
-# The laws' parameters, as Simulation takes them (config.py builds them from the YAML)
+# The laws' parameters, as Simulation takes them (config/ builds them from the YAML)
 
 @dataclass(frozen=True)
 class Material:

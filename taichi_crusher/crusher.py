@@ -35,10 +35,9 @@ import numpy as np
 import pandas as pd
 
 from . import config as cfg
-from . import checkpoint, choke, loop, psd as stats, snapshot
-from .loop import Stopwatch
+from . import choke, loop, psd as stats, scene, snapshot
 from .progress import counted, run_bar
-from .scene import Products, breaker_state, build, finish, restore_breaker, retained_table
+from .scene import finish, retained_table
 from .simulation import SimulationError
 
 
@@ -55,42 +54,29 @@ def run(conf: cfg.CrusherConfig, out_dir, progress=print, bar=False, resume=Fals
     return Batch(conf, out_dir, progress, bar, resume).run()
 
 
-class Batch:
+class Batch(scene.Run):
     """One batch run: its scene, what it has recorded, and the phases of loop.run."""
 
+    kind = "crusher"
+
     def __init__(self, conf, out_dir, progress, bar, resume):
-        self.conf, self.out_dir, self.progress = conf, out_dir, progress
-        ck = checkpoint.resume_point(conf, out_dir, "crusher", resume)
-        self.clock = Stopwatch()
-        self.sim, self.geo, self.d, self.breaker = build(conf)
+        super().__init__(conf, out_dir, progress, resume)
         self.feed_mass = float(np.sum(self.sim.balls()["mass"]))
         every = conf.output.snapshot_every_s
         self.snaps = snapshot.Snapshots(out_dir, every) if every is not None else None
-        self.saver = checkpoint.checkpointer(conf, out_dir, "crusher")
-        self.out, self.rows = Products(), []
         self.phase, self.g0, self.settled_at, self.left = "prime", None, None, None
-        if ck is not None:
-            h = ck.host
-            checkpoint.restore(self.sim, ck)
-            restore_breaker(self.breaker, h["breaker"])
-            self.out, self.rows = Products(**h["products"]), h["rows"]
+        h = self.restore()
+        if h is not None:
             self.phase, self.g0, self.settled_at = h["phase"], h["g0"], h["settled_at"]
             if self.snaps:
                 self.snaps.restore(h["snapshots"])
-            self.clock = Stopwatch(h["wall_s"], h["cpu_s"])
-            progress(f"resumed from {ck.path} at t = {self.sim.time:.3f} s ({self.phase})")
+            progress(f"resumed from {self.resumed_from.path} at t = {self.sim.time:.3f} s "
+                     f"({self.phase})")
         self.meter = run_bar(bar, conf.settle.max_time_s + conf.stop.time_s)
 
     def host(self):
-        """The state a checkpoint keeps beside the simulation's."""
-        return dict(phase=self.phase, g0=self.g0, settled_at=self.settled_at,
-                    products=self.out.state(), rows=self.rows,
-                    breaker=breaker_state(self.breaker),
-                    snapshots=self.snaps.state() if self.snaps else None,
-                    wall_s=self.clock.wall(), cpu_s=self.clock.cpu())
-
-    def events(self):
-        return len(self.breaker.events) if self.breaker else 0
+        return dict(super().host(), phase=self.phase, g0=self.g0, settled_at=self.settled_at,
+                    snapshots=self.snaps.state() if self.snaps else None)
 
     # ---------------------------------------------------------------- operations
 
@@ -242,7 +228,6 @@ class Batch:
             freezes_unrelaxed=breaker.freezes_unrelaxed if breaker else 0,
             freeze_wall_share=breaker.freeze_wall_s / max(wall, 1e-300) if breaker else 0.0,
             final_balls=len(retained),
-            steps=sim.steps, dt_s=sim.dt, wall_time_s=self.clock.wall(),
-            cpu_time_s=self.clock.cpu(),
+            steps=sim.steps, dt_s=sim.dt, wall_time_s=wall, cpu_time_s=self.clock.cpu(),
             css_measured_mm=geo.css_measured * 1e3, oss_measured_mm=geo.oss_measured * 1e3)
         return dict(product=prod, psd=psd, timeseries=ts, retained=retained), summary

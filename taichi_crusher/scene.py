@@ -7,7 +7,8 @@ import numpy as np
 import pandas as pd
 
 from . import config as cfg
-from . import checkpoint, feed, geometry, io, machine, runtime
+from . import checkpoint, geometry, io, machine, runtime
+from .loop import Stopwatch
 from .simulation import Simulation
 
 EVENT_COLUMNS = ["time_s", "parent_id", "diameter_mm", "q_pa", "strength_pa", "x_m", "y_m", "z_m",
@@ -16,6 +17,44 @@ EVENT_COLUMNS = ["time_s", "parent_id", "diameter_mm", "q_pa", "strength_pa", "x
                  "freeze_energy_start_j", "freeze_energy_end_j", "freeze_wall_s"]
 PRODUCT_COLUMNS = ["id", "exit_time_s", "diameter_mm", "contact_diameter_mm", "mass_kg",
                    "generation"]
+
+
+class Run:
+    """How both run modes start: the scene built, nothing recorded yet, a checkpointer, and
+    the checkpoint to resume from (None: a fresh start). kind: 'crusher' or 'choke'."""
+
+    kind = None
+
+    def __init__(self, conf, out_dir, progress, resume):
+        self.conf, self.out_dir, self.progress = conf, out_dir, progress
+        self.resumed_from = checkpoint.resume_point(conf, out_dir, self.kind, resume)
+        self.clock = Stopwatch()
+        self.sim, self.geo, self.d, self.breaker = build(conf)
+        self.saver = checkpoint.checkpointer(conf, out_dir, self.kind)
+        self.out, self.rows = Products(), []
+
+    def restore(self):
+        """Put back what the checkpoint holds of the simulation, the breaker, the products,
+        the time series and the clocks; returns its host record for the rest (None on a
+        fresh start)."""
+        ck = self.resumed_from
+        if ck is None:
+            return None
+        h = ck.host
+        checkpoint.restore(self.sim, ck)
+        restore_breaker(self.breaker, h["breaker"])
+        self.out, self.rows = Products(**h["products"]), h["rows"]
+        self.clock = Stopwatch(h["wall_s"], h["cpu_s"])
+        return h
+
+    def host(self):
+        """The state a checkpoint keeps beside the simulation's (a mode adds its own)."""
+        return dict(products=self.out.state(), rows=self.rows,
+                    breaker=breaker_state(self.breaker), wall_s=self.clock.wall(),
+                    cpu_s=self.clock.cpu())
+
+    def events(self):
+        return len(self.breaker.events) if self.breaker else 0
 
 
 def build(conf: cfg.CrusherConfig):
@@ -34,8 +73,7 @@ def build(conf: cfg.CrusherConfig):
     bc = conf.breakage
     d_max = conf.feed.d_max
     if place_feed:
-        d, x = feed.crusher_feed(conf.feed.n, conf.feed.d_min, d_max, conf.feed.seed,
-                                 geo)
+        d, x = cfg.placed_feed(conf)
         d_max = d.max()
     else:
         d, x = np.zeros(0), np.zeros((0, 3))

@@ -12,6 +12,7 @@ Example::
     sim.run(duration=0.01)            # seconds
 """
 import contextlib
+import dataclasses
 import math
 import time as wallclock
 
@@ -73,12 +74,11 @@ class Simulation:
         lo, hi = (np.asarray(c, float) for c in domain)
         if not np.all(hi > lo):
             raise ValueError(f"domain hi {hi} must exceed lo {lo} in every axis")
-        self.engine = engine_pool.acquire(self, capacity, pair_capacity or 8 * capacity, walls, lo,
-                                          hi, cell_size=2.0 * max_radius + skin, skin=skin,
-                                          rotation=rotation,
-                                          local_damping=local_damping or contact.local_damping > 0,
-                                          breakage=breakage, grow=grow, law=contact.law,
-                                          memory=memory)
+        shape = engine_pool.Shape.of(
+            capacity, pair_capacity or 8 * capacity, walls, lo, hi, 2.0 * max_radius + skin, skin,
+            rotation, local_damping or contact.local_damping > 0, breakage, grow, law=contact.law,
+            memory=memory)
+        self.engine = engine_pool.acquire(self, shape, walls)
         e = self.engine
         e.gravity[None] = list(map(float, gravity))
         self.set_damping(contact.damping_ratio, contact.damping_ratio
@@ -550,11 +550,10 @@ class Simulation:
 
     def _grow(self, capacity=None, pair_capacity=None):
         e = old = self.engine
-        self.engine = engine_pool.acquire(
-            self, e.capacity if capacity is None else capacity,
-            e.pair_capacity if pair_capacity is None else pair_capacity, e.wall_specs,
-            e.domain_lo, e.domain_hi, e.cell_size, e.skin, e.rotation, e.local_damping, e.breakage,
-            e.grow, e.n_workers, e.law, e.memory)
+        shape = dataclasses.replace(
+            e.shape, capacity=e.capacity if capacity is None else int(capacity),
+            pair_capacity=e.pair_capacity if pair_capacity is None else int(pair_capacity))
+        self.engine = engine_pool.acquire(self, shape, e.wall_specs)
         self.engine.copy_from(old)
 
     def _log_ejected(self):

@@ -373,6 +373,6 @@ def test_example_data_is_what_the_generator_writes():
 
 
 def test_calibrate_module_does_not_import_taichi():
-    """calibrate.py is pure numpy/pandas: importing it must not load Taichi."""
+    """calibrate/ is pure numpy/pandas: importing it must not load Taichi."""
     code = "import sys, taichi_crusher.calibrate; sys.exit('taichi' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0

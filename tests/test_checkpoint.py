@@ -94,8 +94,11 @@ def run_stopped(data, folder, after, monkeypatch):
     monkeypatch.setattr(checkpoint.Checkpointer, "write", write)
 
 
-@pytest.mark.parametrize("data,after", [(BATCH, 1), (BATCH, 3), (CHOKE, 2), (SETTLE, 2)],
-                         ids=["batch-settling", "batch-crushing", "choke", "settle"])
+@pytest.mark.parametrize("data,after", [
+    (BATCH, 1), (BATCH, 3),
+    pytest.param(CHOKE, 2, marks=pytest.mark.slow),   # 56 s and 32 s of the default run's
+    pytest.param(SETTLE, 2, marks=pytest.mark.slow)],  # 610: in the slow set (issue 35)
+    ids=["batch-settling", "batch-crushing", "choke", "settle"])
 def test_a_stopped_run_resumed_gives_the_tables_of_one_run_straight_through(
         tmp_path, monkeypatch, data, after):
     straight = run_straight(data, tmp_path / "a")

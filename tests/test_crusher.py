@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from taichi_crusher import config as cfg
-from taichi_crusher import crusher, geometry, walls
+from taichi_crusher import crusher, geometry, scene, walls
 from taichi_crusher.simulation import Contact, Material, Simulation
 from taichi_crusher.units import RPM
 
@@ -28,7 +28,7 @@ def test_mantle_surface_velocity_is_the_derivative_of_its_motion(spin):
     pose equals geometry.mantle_frame (the pose the CSS measurement uses)."""
     conf = crusher_config(motion={"spin": spin, "spin_rpm": 40.0, "speed_rpm": 300.0},
                           feed={"n": 3, "d_min_mm": 6, "d_max_mm": 8})
-    sim, geo, _, _ = crusher.build(conf)
+    sim, geo, _, _ = scene.build(conf)
     k = sim.wall_index("mantle")
     sim.engine.walls.set_gyration(k, t_start=0.0)
     w_ecc = 300 * RPM
@@ -55,7 +55,7 @@ def test_cached_mantle_pose_is_the_pose_and_follows_a_speed_change():
     and after set_gyration changes the speed the next read at the same time is
     the new motion's pose, not the cached one."""
     conf = crusher_config(feed={"n": 3, "d_min_mm": 6, "d_max_mm": 8})
-    sim, geo, _, _ = crusher.build(conf)
+    sim, geo, _, _ = scene.build(conf)
     k = sim.wall_index("mantle")
     w = sim.engine.walls
     w.set_gyration(k, t_start=0.0)
@@ -199,7 +199,7 @@ def test_crusher_walls_push_balls_into_the_chamber(name, depth):
     mantle frustum (negative: on the chamber side; positive: pushed through) is
     pushed into the chamber, along the surface normal, with kn (r + depth r)."""
     conf = crusher_config(feed={"n": 3, "d_min_mm": 6, "d_max_mm": 8})
-    sim, geo, _, _ = crusher.build(conf)
+    sim, geo, _, _ = scene.build(conf)
     k = sim.wall_index(name)
     origin, frame, _ = sim.wall_pose(name, 0.0)
     prof = np.array(sim.engine.walls.specs[k].profile)
@@ -308,7 +308,7 @@ def mantle_energy_balance(dt_safety, until_s):
     conf = crusher_config(feed={"n": 200, "seed": 1}, material={"youngs_modulus_gpa": 1.0},
                           contact={"damping_ratio": 0.0, "friction": 0.0, "wall_friction": 0.0},
                           numerics={"dt_safety": dt_safety, "kernel_mode": "serial"})
-    sim, _, _, _ = crusher.build(conf)
+    sim, _, _, _ = scene.build(conf)
     sim.delete_wall("wall2")
     sim.start_gyration("mantle", t_start=0.0)
     sim.prime()

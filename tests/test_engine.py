@@ -172,8 +172,11 @@ def test_pair_overflow_growth_is_exact():
     np.testing.assert_array_equal(tight.balls()["w"], ample.balls()["w"])
 
 
+@pytest.mark.slow
 def test_serial_and_parallel_agree():
-    """Both kernel modes integrate the same physics (to round-off)."""
+    """Both kernel modes integrate the same physics (to round-off). Slow set: compiling
+    the parallel kernels costs 50 s; the default run has test_broadphase_after_moving_past_
+    the_skin[parallel] and tests/test_threads.py's two threaded workers."""
     a = small_scene(mode="serial")
     b = small_scene(mode="parallel")
     a.run(steps=500)

@@ -108,10 +108,9 @@ def test_no_module_imports_one_that_imports_it_back():
     assert cycles(graph) == []
 
 
-#: modules still over the limit, at most as long as they are now: config.py waits for
-#: the scene to be built in one place (issue 31 item 3), simulation.py for the engine's
-#: state made explicit (item 5), calibrate.py for its report split from its fit
-OVER_THE_LIMIT = {"config.py": 974, "simulation.py": 611, "calibrate.py": 613}
+#: modules still over the limit, at most as long as they are now: simulation.py waits for
+#: the engine's state made explicit (issue 31 item 5)
+OVER_THE_LIMIT = {"simulation.py": 610}
 
 
 def test_modules_stay_under_500_lines():

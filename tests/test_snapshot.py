@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from taichi_crusher import config as cfg
-from taichi_crusher import crusher, geometry, snapshot
+from taichi_crusher import crusher, geometry, scene, snapshot
 from taichi_crusher.units import RPM
 
 
@@ -32,7 +32,7 @@ def test_snapshot_fields_and_mantle_pose_are_the_engines(tmp_path):
     mantle has gyrated for a while the mantle surface lies on its profile in the
     engine's frame at that time, whose axis and origin are geometry.mantle_pose."""
     conf = small_config(feed={"n": 1})
-    sim, geo, _, _ = crusher.build(conf)
+    sim, geo, _, _ = scene.build(conf)
     data = sim.engine.p.to_numpy(sim.n)
     r = float(data["radius"][0])
     overlap = 1e-5

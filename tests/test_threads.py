@@ -6,6 +6,7 @@ agree with the serial kernel to round-off, be bitwise deterministic for a given
 thread count, and stop on the same events. Sorting slots by grid cell renumbers
 the balls, not the physics.
 """
+import dataclasses
 import os
 import subprocess
 import sys
@@ -158,8 +159,7 @@ def test_task_kernels_agree_with_serial():
     wall loads included."""
     a, b = box_scene("serial", n=60), box_scene("parallel", n=60)
     e = b.engine
-    b.engine = engine_pool.acquire(b, e.capacity, e.pair_capacity, e.wall_specs, e.domain_lo,
-                                   e.domain_hi, e.cell_size, e.skin, workers=1)
+    b.engine = engine_pool.acquire(b, dataclasses.replace(e.shape, workers=1), e.wall_specs)
     b.engine.copy_from(e)
     assert b.engine.n_workers == 1
     for sim in (a, b):
@@ -179,9 +179,8 @@ def test_a_barrier_that_waits_in_vain_stops_with_a_diagnostic():
     naming the cause."""
     sim = box_scene("parallel", n=60)
     e = sim.engine
-    sim.engine = engine_pool.acquire(sim, e.capacity, e.pair_capacity, e.wall_specs, e.domain_lo,
-                                     e.domain_hi, e.cell_size, e.skin,
-                                     workers=e.n_workers + 1)   # one more than the pool's threads
+    sim.engine = engine_pool.acquire(   # one more worker than the pool's threads
+        sim, dataclasses.replace(e.shape, workers=e.n_workers + 1), e.wall_specs)
     sim.engine.copy_from(e)
     sim.engine.spin_limit[None] = 200_000
     with pytest.raises(SimulationError, match="parallel workers did not all run at once"):

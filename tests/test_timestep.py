@@ -76,7 +76,7 @@ def test_a_caged_ball_keeps_its_energy_under_hertz():
 
 
 @pytest.mark.parametrize("model", ["linear", "hertz_mindlin"])
-@pytest.mark.parametrize("dt_safety", [0.2, 0.5])
+@pytest.mark.parametrize("dt_safety", [pytest.param(0.2, marks=pytest.mark.slow), 0.5])
 def test_dense_polydisperse_packing_keeps_its_energy(dt_safety, model):
     """A settled, compressed polydisperse pack (sizes 1:3, ks = kn, sticking
     friction), then damping off: the total energy must not grow over 10^5 steps

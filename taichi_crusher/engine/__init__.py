@@ -16,11 +16,13 @@ and each worker's range is a compact region with few cross contacts.
 from .core import Engine
 from .drivers import KERNEL_MODES, SPIN_LIMIT, THREAD_CHUNK, DriverChoice, default_workers
 from .pool import acquire
+from .shape import Shape
 from .status import (COMPLETE, ESCAPED, FORCE_CRITERION, NO_BREAKAGE, NON_FINITE, OK,
                      OUT_OF_DOMAIN, PAIR_OVERFLOW, PRIME, Q_CRITERION, Q_OVER_SIGMA, STALLED,
                      STATUS_TEXT, STEP, TOO_FAST, SimulationError)
 
-__all__ = ["Engine", "acquire", "default_workers", "DriverChoice", "KERNEL_MODES", "SPIN_LIMIT",
-           "THREAD_CHUNK", "COMPLETE", "ESCAPED", "FORCE_CRITERION", "NO_BREAKAGE", "NON_FINITE",
-           "OK", "OUT_OF_DOMAIN", "PAIR_OVERFLOW", "PRIME", "Q_CRITERION", "Q_OVER_SIGMA",
-           "STALLED", "STATUS_TEXT", "STEP", "TOO_FAST", "SimulationError"]
+__all__ = ["Engine", "Shape", "acquire", "default_workers", "DriverChoice", "KERNEL_MODES",
+           "SPIN_LIMIT", "THREAD_CHUNK", "COMPLETE", "ESCAPED", "FORCE_CRITERION",
+           "NO_BREAKAGE", "NON_FINITE", "OK", "OUT_OF_DOMAIN", "PAIR_OVERFLOW", "PRIME",
+           "Q_CRITERION", "Q_OVER_SIGMA", "STALLED", "STATUS_TEXT", "STEP", "TOO_FAST",
+           "SimulationError"]

@@ -15,15 +15,13 @@ engines of one shape.
 import numpy as np
 import taichi as ti
 
-from ..contact import LINEAR
 from ..state import ParticleStore
 from ..walls import WallSet
 from .diagnostics import Diagnostics
-from .drivers import SPIN_LIMIT, Drivers, default_workers
+from .drivers import SPIN_LIMIT, Drivers
 from .forces import Forces
 from .grid import Grid
 from .host import Host
-from .status import NO_BREAKAGE
 from .step import Step
 
 MAX_CELLS_PER_BALL, MIN_CELL_CAP = 64, 1 << 18   # grid size cap (cells per ball slot, floor)
@@ -33,37 +31,34 @@ MAX_CELLS_PER_BALL, MIN_CELL_CAP = 64, 1 << 18   # grid size cap (cells per ball
 class Engine(Grid, Forces, Step, Drivers, Diagnostics, Host):
     """Fields and kernels for one scene.
 
-    capacity: ball slots; pair_capacity: neighbour pairs; walls: list of wall
-    specs; domain_lo/hi: box (m) that every ball centre must stay in;
-    cell_size: grid cell edge (>= 2 max radius + skin, m); skin: Verlet skin (m);
-    rotation, local_damping, breakage, grow: structural switches compiled in
-    or out (grow: scaled contact radii, Forces.contact_radius); law: the contact
-    law compiled in (contact.LINEAR or contact.HERTZ_MINDLIN); memory: contacts
-    remember the overlap they were born with and push only beyond it (relaxation
-    'memory', Forces.remembered).
+    shape: what the compiled kernels depend on (shape.py: capacity, pair capacity, the
+    walls' rows, domain, grid, skin, switches, workers, contact law, memory); walls: the
+    wall specs, of that shape.
     """
 
-    def __init__(self, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
-                 rotation=True, local_damping=False, breakage=NO_BREAKAGE, grow=False,
-                 workers=None, law=LINEAR, memory=False):
-        self.capacity = int(capacity)
-        self.pair_capacity = int(pair_capacity)
+    def __init__(self, shape, walls):
+        if WallSet.shape_of(walls) != shape.walls:
+            raise ValueError(f"walls of shape {WallSet.shape_of(walls)} for an engine of "
+                             f"shape {shape.walls}")
+        self.shape = shape
+        self.capacity = shape.capacity
+        self.pair_capacity = shape.pair_capacity
         self.wall_specs = list(walls)
-        self.domain_lo = tuple(float(v) for v in domain_lo)
-        self.domain_hi = tuple(float(v) for v in domain_hi)
-        self.skin = float(skin)
+        self.domain_lo = shape.domain_lo
+        self.domain_hi = shape.domain_hi
+        self.skin = shape.skin
         # A dense grid over a large domain with small balls would hold more cells
         # than balls by orders of magnitude; coarser cells stay correct (any cell
         # >= 2 r_max + skin is), so cap the count.
         extent = np.subtract(self.domain_hi, self.domain_lo)
         max_cells = max(MAX_CELLS_PER_BALL * self.capacity, MIN_CELL_CAP)
-        self.cell_size = max(float(cell_size), float(np.cbrt(np.prod(extent) / max_cells)))
-        self.rotation = bool(rotation)
-        self.local_damping = bool(local_damping)
-        self.breakage = int(breakage)
-        self.grow = bool(grow)
-        self.law = int(law)
-        self.memory = bool(memory)
+        self.cell_size = max(shape.cell_size, float(np.cbrt(np.prod(extent) / max_cells)))
+        self.rotation = shape.rotation
+        self.local_damping = shape.local_damping
+        self.breakage = shape.breakage
+        self.grow = shape.grow
+        self.law = shape.law
+        self.memory = shape.memory
         dims = np.maximum(np.ceil((np.subtract(self.domain_hi, self.domain_lo)) / self.cell_size), 1).astype(int)
         self.dims = tuple(int(d) for d in dims)
         self.n_cells = int(np.prod(dims))
@@ -124,7 +119,7 @@ class Engine(Grid, Forces, Step, Drivers, Diagnostics, Host):
         self.rebuilds = ti.field(ti.i32, ())
         self.parity = ti.field(ti.i32, ())
         # threaded workers (advance_threads): one per CPU thread of the runtime
-        self.n_workers = default_workers() if workers is None else int(workers)
+        self.n_workers = shape.workers
         self.on_cpu = ti.lang.impl.current_cfg().arch == ti.cpu
         nw, ncross = self.n_workers, self.pair_capacity if self.n_workers > 1 else 1
         self.bar_count = ti.field(ti.i32, ())     # arrivals at the current barrier

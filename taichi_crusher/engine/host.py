@@ -7,10 +7,6 @@ import taichi as ti
 from taichi.lang.field import Field
 from taichi.lang.util import to_numpy_type
 
-from ..contact import LINEAR
-from ..walls import WallSet
-from .drivers import default_workers
-from .status import NO_BREAKAGE
 
 #: 0-d fields a grown engine takes over (the list state is rebuilt, not copied)
 CARRIED_SCALARS = ("n_alloc", "time", "epoch_time", "epoch_step", "dt", "beta_n", "beta_s", "mu",
@@ -32,17 +28,6 @@ class Host:
             self.steps_done[None] = steps
         self.epoch_time[None] = self.time[None]
         self.epoch_step[None] = self.steps_done[None]
-
-    @staticmethod
-    def key(capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin, rotation=True,
-            local_damping=False, breakage=NO_BREAKAGE, grow=False, workers=None, law=LINEAR,
-            memory=False):
-        """Everything the compiled kernels depend on: equal keys can share an engine."""
-        return (int(capacity), int(pair_capacity), WallSet.shape_of(walls),
-                tuple(map(float, domain_lo)), tuple(map(float, domain_hi)), float(cell_size),
-                float(skin), bool(rotation), bool(local_damping), int(breakage),
-                bool(grow), default_workers() if workers is None else int(workers), int(law),
-                bool(memory))
 
     @ti.kernel
     def _clear_lists(self):

@@ -165,7 +165,7 @@ the feed bin, revolution_walls), table2.py (Table 2 against ours).
 """
 from ..units import DEG, MM
 from .chamber import CrusherGeometry, WallProfile
-from .construction import build_geometry, feed_bin_height, revolution_walls
+from .construction import build_geometry, feed_bin_height, parallel_length_limit, revolution_walls
 from .gap import (_GapModel, _polyline_distance, concave_crosses_mantle,  # noqa: F401 (tests)
                   expected_oss_minus_css, gap_profile, measure_gap)
 from .kinematics import spin_rate
@@ -176,7 +176,7 @@ from .table2 import format_table2, table2, table2_paper
 __all__ = [
     "CrusherParams", "CrusherGeometry", "WallProfile", "build_geometry", "measure_gap",
     "gap_profile", "concave_crosses_mantle", "expected_oss_minus_css", "spin_rate",
-    "feed_bin_height", "revolution_walls", "table2", "table2_paper", "format_table2", "MM",
-    "DEG", "SPIN_MODES", "ECCENTRIC_OFFSETS", "FEED_BALLS", "FEED_D_MIN", "FEED_D_MAX",
+    "feed_bin_height", "parallel_length_limit", "revolution_walls", "table2", "table2_paper",
+    "format_table2", "MM", "DEG", "SPIN_MODES", "ECCENTRIC_OFFSETS", "FEED_BALLS", "FEED_D_MIN", "FEED_D_MAX",
     "FEED_PACKING",
 ]

@@ -49,6 +49,14 @@ def _closed_side_concave(p, delta):
     return np.array([B, M, T])
 
 
+def parallel_length_limit(p):
+    """The longest parallel zone (m) whose concave top stays off the crusher axis at the
+    construction's zero offset (build_geometry refuses R_top_c <= 0): the top's radius
+    falls by cos(alpha - gamma) per metre of parallel zone."""
+    top = _closed_side_concave(p, 0.0)[2, 0]
+    return p.parallel_length + top / math.cos(p.cone_angle - p.eccentric_angle)
+
+
 def build_geometry(params, *, cap_angle=None, close_bottom=True, bin_height=None, bin_feed=None,
                    disc_clearance=2 * MM, box_margin=20 * MM, n_angles=720):
     """Build the crusher walls from :class:`CrusherParams` (construction: module docstring).

@@ -47,9 +47,7 @@ class _GapModel:
         """(n_phi, n_points) exact distances from world points X to the mantle at phases phis."""
         phis = np.atleast_1d(np.asarray(phis, float))
         Q = _frames(self.gamma, phis)
-        sg, cg = math.sin(self.gamma), math.cos(self.gamma)
-        a = np.stack([sg * np.cos(phis), sg * np.sin(phis), np.full_like(phis, cg)], -1)
-        C = self.pivot - self.h * a
+        C = self.pivot - self.h * Q[..., :, 2]           # the axis a(phi) is Q's third column
         q = np.einsum("nmj,nji->nmi", X[None, :, :] - C[:, None, :], Q)
         return _polyline_distance(np.hypot(q[..., 0], q[..., 1]), q[..., 2], self.mantle)
 
@@ -139,9 +137,7 @@ def concave_crosses_mantle(geometry, n_angles=360):
                       *geometry.mantle_cap[1:]])[::-1]            # rho increasing
     phis = 2.0 * math.pi * np.arange(int(n_angles)) / int(n_angles)
     Q = _frames(geometry.gamma, phis)
-    sg, cg = math.sin(geometry.gamma), math.cos(geometry.gamma)
-    a = np.stack([sg * np.cos(phis), sg * np.sin(phis), np.full_like(phis, cg)], -1)
-    C = geometry.pivot - geometry.h * a
+    C = geometry.pivot - geometry.h * Q[..., :, 2]
     q = np.einsum("nmj,nji->nmi", model.x_samples[None, :, :] - C[:, None, :], Q)
     rho, zeta = np.hypot(q[..., 0], q[..., 1]), q[..., 2]
     top = np.interp(rho, upper[:, 0], upper[:, 1], right=-np.inf)

@@ -61,8 +61,8 @@ def main():
                 read.append(time.perf_counter() - t0)
                 sim.run(steps=10)
             size = os.path.getsize(path)
-        rows.append(dict(scene=label, balls=args.n, capacity=sim.engine.capacity,
-                         pair_capacity=sim.engine.pair_capacity, file_mb=size / 1e6,
+        rows.append(dict(scene=label, balls=args.n, capacity=sim.engine.shape.capacity,
+                         pair_capacity=sim.engine.shape.pair_capacity, file_mb=size / 1e6,
                          first_write_s=write[0],     # compiles the field copies
                          write_s_median=float(np.median(write[1:])),
                          read_restore_s_median=float(np.median(read)),

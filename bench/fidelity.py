@@ -274,18 +274,11 @@ def rankings(eff):
     """Per preset that ran all three strength findings: |effect| (scatter) of b, sigma0
     and m per statistic, the order found and whether it is the paper's (b > sigma0 > m,
     each step beyond the two scatters)."""
-    rows = []
-    for preset, g in eff.groupby("preset", sort=False):
-        g = g.set_index("finding")
-        if not set(findings.RANKING) <= set(g.index):
-            continue
-        for col in RANK_STATS:
-            sizes = {n: (abs(g.loc[n, col]), g.loc[n, f"{col}_scatter"]) for n in findings.RANKING}
-            found, text = findings.rank_verdict({n: {col: v} for n, v in sizes.items()}, col)
-            rows.append(dict(preset=preset, statistic=col,
-                             **{n: f"{v[0]:.2f} ({v[1]:.2f})" for n, v in sizes.items()},
-                             order_found=found, verdict=text))
-    return pd.DataFrame(rows)
+    return pd.DataFrame([dict(preset=preset, statistic=r["statistic"],
+                              **{n: findings.sized(v) for n, v in r["sizes"].items()},
+                              order_found=r["order_found"], verdict=r["verdict"])
+                         for preset, g in eff.groupby("preset", sort=False)
+                         for r in findings.ranking(g, RANK_STATS)])
 
 
 def levels(table):

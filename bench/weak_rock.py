@@ -83,7 +83,7 @@ def main():
             row = dict(wall_s=round(time.perf_counter() - wall0, 2),
                        cpu_s=round(time.process_time() - cpu0, 2), sim_time_s=sim.time,
                        steps=sim.steps, dt_s=sim.dt,
-                       balls=int(np.sum(sim.engine.p.active.to_numpy()[:sim.n] == 1)),
+                       balls=int(np.sum(sim.engine.state.p.active.to_numpy()[:sim.n] == 1)),
                        breakage_events=int(events.group(1)) if events else "",
                        phase=text.split(",")[0], commit=commit, machine=machine)
             out.writerow(row)

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from taichi_crusher import sweep
-from taichi_crusher.findings import FINDINGS, RANKING, rank_verdict, verdict
+from taichi_crusher.findings import FINDINGS, RANKING, rank_verdict, ranking, sized, verdict
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -232,18 +232,12 @@ def fidelity_lines():
                 lines.append(f"| {finding} | {r['change']} | {r['preset']} | {r['seeds']} | "
                              f"{col} | {cells} {text} |")
     lines.append("")
-    paper = eff[eff["preset"] == "paper"].set_index("finding")
-    if all(n in paper.index for n, *_ in PAPER_RANKING):
-        stats = ("P50_mm", "P80_mm", "events", "passing_8mm")
-        effects = {n: {c: (abs(paper.loc[n, c]), paper.loc[n, c + "_scatter"]) for c in stats}
-                   for n, *_ in PAPER_RANKING}
+    rows = ranking(eff[eff["preset"] == "paper"], ("P50_mm", "P80_mm", "events", "passing_8mm"))
+    if rows:
         lines += ["Ranking b > sigma0 > m at the paper's fidelity (|effect| (scatter)):", "",
                   "| statistic | b | sigma0 | m | order found | verdict |", "|---|---|---|---|---|---|"]
-        for c in stats:
-            found, text = rank_verdict(effects, c)
-            lines.append(f"| {c} | " + " | ".join(f"{effects[n][c][0]:.2f} ({effects[n][c][1]:.2f})"
-                                                   for n, *_ in PAPER_RANKING) +
-                         f" | {found} | **{text}** |")
+        lines += [f"| {r['statistic']} | " + " | ".join(map(sized, r["sizes"].values())) +
+                  f" | {r['order_found']} | **{r['verdict']}** |" for r in rows]
         lines.append("")
     return lines
 

@@ -32,7 +32,7 @@ import numpy as np
 from . import __version__, io
 from . import config as cfg
 
-FORMAT = 1
+FORMAT = 2
 FOLDER = "checkpoints"
 KEEP = 2
 #: config keys a resumed run may change: where and how often checkpoints go

@@ -50,6 +50,15 @@ def hertz_overlap(estar, rstar, mc, speed):
     return (15.0 * mc * speed ** 2 / (16.0 * estar * rstar ** 0.5)) ** 0.4
 
 
+def rayleigh_time(radius, material):
+    """The Rayleigh time step (s) of a ball of ``radius`` (m) of ``material``: pi R
+    sqrt(rho / G) / (0.1631 nu + 0.8766), G = E / (2 (1 + nu)) (Li, Xu & Thornton 2005),
+    the rule EDEM and Rocky quote for Hertz."""
+    shear = material.youngs_modulus / (2.0 * (1.0 + material.poisson_ratio))
+    return (math.pi * radius * math.sqrt(material.density / shear)
+            / (0.1631 * material.poisson_ratio + 0.8766))
+
+
 def hertz_wall_stiffness(normal_modulus, shear_modulus, radius, mass, speed):
     """Tangent stiffnesses (S_n, k_t) (N/m) of a ball (its two Hertz moduli, radius,
     mass; floats or arrays) on a rigid wall (E* = its own modulus, R* = r) at the

@@ -108,3 +108,24 @@ def rank_verdict(effects, stat):
     if right:
         return found, "same order, within the seed scatter"
     return found, "not reproduced"
+
+
+def ranking(effects, stats):
+    """The ranking of one effects table (a row per finding: the effect of each statistic
+    and its ``<stat>_scatter``) that has all three strength findings: per statistic,
+    dict(statistic, sizes {name: (|effect|, scatter)} in RANKING's order, order_found,
+    verdict); [] when a strength finding is missing."""
+    g = effects.set_index("finding")
+    if not set(RANKING) <= set(g.index):
+        return []
+    rows = []
+    for stat in stats:
+        sizes = {n: (abs(g.loc[n, stat]), g.loc[n, f"{stat}_scatter"]) for n in RANKING}
+        found, text = rank_verdict({n: {stat: v} for n, v in sizes.items()}, stat)
+        rows.append(dict(statistic=stat, sizes=sizes, order_found=found, verdict=text))
+    return rows
+
+
+def sized(value):
+    """'|effect| (scatter)' of a ranking's sizes entry, as the tables print it."""
+    return f"{value[0]:.2f} ({value[1]:.2f})"

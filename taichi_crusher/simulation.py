@@ -19,23 +19,12 @@ import time as wallclock
 import numpy as np
 
 from . import runtime
-from .contact import (HERTZ_BETA_SCALE, HERTZ_MINDLIN, LINEAR, Contact, Material,  # noqa: F401
-                      hertz_wall_stiffness)
+from .contact import (HERTZ_BETA_SCALE, HERTZ_MINDLIN, Contact, Material,  # noqa: F401
+                      rayleigh_time)
 from . import engine as engine_pool
-from .engine import (KERNEL_MODES, NON_FINITE, OK, PAIR_OVERFLOW, STALLED, STATUS_TEXT,
-                     SimulationError)  # noqa: F401 (Material, Contact, SimulationError: public here)
-
-#: From this many balls auto runs the threaded workers. On the 2-core reference machine
-#: 2 threads against serial: 0.91x at 100 balls, 1.51x at 300, 1.78x at 1,000 (the
-#: lowest balls of the settled benchmark bed, bench/throughput.py --crossover,
-#: bench/results/throughput_crossover.csv), and no gain on the paper case's 200 balls,
-#: whose breakage events keep launches short (bench/results/profile_modes.csv).
-THREADS_FROM = 500
-#: Without threaded workers (a GPU), below this many balls one serial launch of many
-#: steps beats parallel (atomic, multi-task) launches (measured on the CPU: serial 6.2 vs
-#: parallel tasks 3.3 M particle-steps/s at N = 20,000).
-SERIAL_BELOW = 100_000
-
+from .state import appended, ball_columns
+from .engine import (KERNEL_MODES, OK, PAIR_OVERFLOW, SERIAL_BELOW, THREADS_FROM,  # noqa: F401
+                     SimulationError)  # (Material, Contact, SimulationError: public here)
 
 class Simulation:
     """A DEM scene: balls in a domain box bounded by walls.
@@ -80,12 +69,12 @@ class Simulation:
             memory=memory)
         self.engine = engine_pool.acquire(self, shape, walls)
         e = self.engine
-        e.gravity[None] = list(map(float, gravity))
+        e.model.gravity[None] = list(map(float, gravity))
         self.set_damping(contact.damping_ratio, contact.damping_ratio
                          if contact.shear_damping_ratio is None else contact.shear_damping_ratio)
-        e.mu[None] = contact.friction
-        e.alpha[None] = contact.local_damping
-        e.hertz_speed[None] = contact.reference_speed
+        e.model.mu[None] = contact.friction
+        e.model.alpha[None] = contact.local_damping
+        e.model.hertz_speed[None] = contact.reference_speed
         self._primed = False
         self._next_ident = 0
         self.ejected = []
@@ -94,19 +83,19 @@ class Simulation:
     @property
     def n(self):
         """Allocated ball slots (active or not)."""
-        return int(self.engine.n_alloc[None])
+        return int(self.engine.state.n_alloc[None])
 
     @property
     def time(self):
-        return float(self.engine.time[None])
+        return float(self.engine.state.time[None])
 
     @property
     def steps(self):
-        return int(self.engine.steps_done[None])
+        return int(self.engine.state.steps_done[None])
 
     @property
     def dt(self):
-        return float(self.engine.dt[None])
+        return float(self.engine.state.dt[None])
 
     def add_balls(self, x, radius, v=None, w=None, material=None, strength=None, mass=None,
                   generation=None, extra=None, replace=None):
@@ -128,54 +117,32 @@ class Simulation:
             raise ValueError(f"radius {radius.max()} m exceeds the scene's max_radius "
                              f"{self.max_radius} m")
         mat = material or self.material
-        old = self.engine.p.to_numpy(self.n)
+        old = self.engine.state.p.to_numpy(self.n)
         if replace is not None:
             old["active"][np.asarray(replace, int)] = 0
         k = len(x)
-        new = {
-            "x": x, "v": np.zeros((k, 3)) if v is None else np.asarray(v, float).reshape(k, 3),
-            "w": np.zeros((k, 3)) if w is None else np.asarray(w, float).reshape(k, 3),
-            "x_build": x, "radius": radius,
-            "mass": mat.density * 4.0 / 3.0 * math.pi * radius ** 3 if mass is None
-            else np.asarray(mass, float).reshape(k),
-            **dict(zip(("kn", "ks"), mat.moduli(radius, self.contact.model))),
-            "strength": np.zeros(k) if strength is None else np.asarray(strength, float),
-            "generation": np.zeros(k, np.int32) if generation is None
-            else np.asarray(generation, np.int32).reshape(k),
-            "active": np.ones(k, np.int32),
-            "ident": np.arange(self._next_ident, self._next_ident + k, dtype=np.int32),
-        }
+        new = ball_columns(x, radius, v, w, mass, mat, self.contact.model, strength, generation,
+                           self._next_ident)
         for name, values in (extra or {}).items():
             if name not in old or name in new:
                 raise ValueError(f"add_balls: {name!r} is not an extra particle column")
             new[name] = np.asarray(values).reshape((k,) + old[name].shape[1:])
-        new["inertia"] = 0.4 * new["mass"] * radius ** 2
-        new["kn_wall"], new["ks_wall"] = new["kn"], new["ks"]
         self._next_ident += k
-
-        def column(name):
-            shape = (k,) + old[name].shape[1:]
-            extra = new[name] if name in new else np.zeros(shape, old[name].dtype)
-            return np.concatenate([old[name], np.broadcast_to(extra, shape)])
-        merged = {name: column(name) for name in old}
+        merged = appended(old, new)
         total = len(merged["x"])
-        if total > self.engine.capacity:
-            self._grow(capacity=max(total, 2 * self.engine.capacity))
-        self.engine.p.from_numpy(merged)
+        if total > self.engine.shape.capacity:
+            self._grow(capacity=max(total, 2 * self.engine.shape.capacity))
+        self.engine.state.p.from_numpy(merged)
         self.engine.empty_rows(total - k, total)
-        self.engine.n_alloc[None] = total
+        self.engine.state.n_alloc[None] = total
         self._primed = False
         return np.arange(total - k, total)
 
     def sort_balls(self):
-        """Renumber the slots in grid-cell order, so that neighbours lie close in
-        memory (and each thread's share of the balls is a compact region).
-
-        The physics does not change, only the order of the force sums (round-off).
-        Slots returned earlier by add_balls no longer name the same balls (idents
-        do), so call it when no slot numbers are held. Returns the order (new
-        slot k = old slot order[k]).
-        """
+        """Renumber the slots in grid-cell order, so that neighbours lie close in memory
+        (and each thread's share is a compact region); only the order of the force sums
+        changes (round-off). Slots held before no longer name the same balls (idents
+        do). Returns the order (new slot k = old slot order[k])."""
         order = self.engine.cell_order()
         self.engine.permute(order)
         return order
@@ -187,72 +154,30 @@ class Simulation:
         (idents do not). Returns the number of slots freed."""
         self.sort_balls()
         n = self.n
-        keep = int(np.sum(self.engine.p.active.to_numpy()[:n] == 1))
+        keep = int(np.sum(self.engine.state.p.active.to_numpy()[:n] == 1))
         if keep < n:
-            wfs = self.engine.wall_fs.to_numpy()
-            wfs[keep:n] = 0.0
-            self.engine.wall_fs.from_numpy(wfs)
-            if self.engine.memory:
-                wd0 = self.engine.wall_d0.to_numpy()
-                wd0[keep:n] = 0.0
-                self.engine.wall_d0.from_numpy(wd0)
-            self.engine.n_alloc[None] = keep
+            self.engine.free_slots(keep)
             self._primed = False
         return n - keep
 
     def balls(self):
         """Active balls as a dict of numpy arrays."""
-        data = self.engine.p.to_numpy(self.n)
+        data = self.engine.state.p.to_numpy(self.n)
         keep = data["active"] == 1
         return {k: v[keep] for k, v in data.items()}
 
     # ------------------------------------------------------------ time step
     def critical_dt(self):
         """The stability limit of velocity Verlet, 2 / omega_max (s), for the balls'
-        contacts now (the neighbour list must be current: call after a prime).
-
-        omega_i^2 is the largest eigenvalue of ball i's mass-weighted stiffness
-        matrix, translation and rotation together, summed over its contacts and
-        near contacts (Engine.stiffness_modes), and at least that of one contact
-        with a rigid wall (max(kn, 3.5 ks) / m: a sliding contact point moves the
-        ball and turns it, 1/m + r^2/I = 3.5/m), which a ball in free flight may
-        meet. With ks = kn a ball with N contacts has a rotational mode near
-        sqrt(2.5 N k / m), so the old rule dt = safety x sqrt(m / k) was stable only
-        while safety < 1.26 / sqrt(N) (0.5 at N = 6.4); this one holds for any
-        packing (tests/test_timestep.py).
-        """
-        n = self.n
-        if n == 0:
-            return math.inf
-        e = self.engine
-        active = e.p.active.to_numpy()[:n] == 1
-        if not active.any():
-            return math.inf
-        modes = np.zeros((n, 6, 6))
-        e.stiffness_modes(modes)
-        modes = modes[active] if e.rotation else modes[active][:, :3, :3]
-        lam = np.linalg.eigvalsh(modes)[:, -1]
-        mass = e.p.mass.to_numpy()[:n][active]
-        kn = e.p.kn_wall.to_numpy()[:n][active]
-        ks = e.p.ks_wall.to_numpy()[:n][active]
-        if e.law != LINEAR:     # Hertz on a rigid wall at the reference impact's overlap
-            kn, ks = hertz_wall_stiffness(kn, ks, e.p.radius.to_numpy()[:n][active], mass,
-                                          self.contact.reference_speed)
-        single = np.maximum(kn, (3.5 if e.rotation else 1.0) * ks)
-        lam = np.maximum(lam, single / mass)
-        return float(2.0 / math.sqrt(np.max(lam)))
+        contacts now (the neighbour list must be current: call after a prime;
+        Engine.verlet_limit says how it is found)."""
+        return self.engine.verlet_limit(self.contact.reference_speed)
 
     def rayleigh_dt(self):
-        """The Rayleigh time step (s) of the smallest active ball, pi R sqrt(rho / G) /
-        (0.1631 nu + 0.8766), G = E / (2 (1 + nu)) (Li, Xu & Thornton 2005): the
-        rule EDEM and Rocky quote for Hertz, reported beside critical_dt."""
-        b = self.balls()
-        if not len(b["radius"]):
-            return math.inf
-        m = self.material
-        shear = m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio))
-        r = float(np.min(b["radius"]))
-        return math.pi * r * math.sqrt(m.density / shear) / (0.1631 * m.poisson_ratio + 0.8766)
+        """The Rayleigh time step (s) of the smallest active ball (contact.rayleigh_time),
+        reported beside critical_dt."""
+        r = self.balls()["radius"]
+        return rayleigh_time(float(np.min(r)), self.material) if len(r) else math.inf
 
     def _set_dt(self):
         limit = self.critical_dt()
@@ -269,11 +194,11 @@ class Simulation:
     def all_balls(self):
         """Every allocated slot (active or not: exited and replaced balls keep theirs)
         as a dict of numpy arrays, indexed by slot."""
-        return self.engine.p.to_numpy(self.n)
+        return self.engine.state.p.to_numpy(self.n)
 
     def set_balls(self, data):
         """Load ``all_balls()``-style arrays back (same slots; the next run re-primes)."""
-        self.engine.p.from_numpy(data)
+        self.engine.state.p.from_numpy(data)
         self._primed = False
 
     def checkpoint_state(self):
@@ -281,15 +206,17 @@ class Simulation:
         (checkpoint.py writes both; restore_state loads them)."""
         e = self.engine
         host = dict(next_ident=self._next_ident, primed=self._primed, ejected=self.ejected,
-                    store_n=e.p.n, capacity=e.capacity, pair_capacity=e.pair_capacity)
+                    store_n=e.state.p.n, capacity=e.shape.capacity,
+                    pair_capacity=e.shape.pair_capacity)
         return host, e.state_arrays()
 
     def restore_state(self, host, arrays):
         """Load a ``checkpoint_state()`` into this scene, built from the same
         configuration (the engine first grows to the saved capacities)."""
         e = self.engine
-        if (e.capacity, e.pair_capacity) != (host["capacity"], host["pair_capacity"]):
-            self._grow(capacity=host["capacity"], pair_capacity=host["pair_capacity"])
+        saved = (host["capacity"], host["pair_capacity"])
+        if (e.shape.capacity, e.shape.pair_capacity) != saved:
+            self._grow(*saved)
         self.engine.load_state_arrays(arrays, host["store_n"])
         self._next_ident = int(host["next_ident"])
         self._primed = bool(host["primed"])
@@ -300,25 +227,22 @@ class Simulation:
         """Balls whose centre falls below z (m) within ``radius`` (m) of the z axis
         leave the scene (they keep their slot with their exit time); one below z
         farther out is an error (lost)."""
-        self.engine.exit_z[None] = float(z)
-        self.engine.exit_r2[None] = float(radius) ** 2
+        self.engine.model.exit_z[None] = float(z)
+        self.engine.model.exit_r2[None] = float(radius) ** 2
 
     def set_eject_unbreakable(self, on=True):
-        """A ball that cannot break (strength 0: below the comminution limit) and passes
-        the speed bound leaves the scene as product instead of stopping the run: nipped
-        by rigid walls in a gap smaller than itself, alone or in a bridge of such balls,
-        it is squeezed out at the speed the closing gap forces on it (a real fine would
-        be crushed finer; docs/breakage.md). The engine takes it out within the step,
-        stamping its exit time as the exit plane does; each is logged in ``ejected``
-        (time, ident, diameter, mass, speed, position) after the chunk of steps."""
-        self.engine.eject_unbreakable[None] = int(bool(on))
+        """A ball that cannot break (strength 0) and passes the speed bound leaves as
+        product instead of stopping the run (nipped by rigid walls in a gap smaller than
+        itself it is squeezed out: docs/breakage.md), its exit time stamped as the exit
+        plane does; each is logged in ``ejected`` (Engine.ejected_rows) after the chunk."""
+        self.engine.model.eject_unbreakable[None] = int(bool(on))
 
     def set_speed_bound(self, speed):
         """A ball faster than ``speed`` (m/s) stops the run with an error."""
-        self.engine.max_speed2[None] = float(speed) ** 2
+        self.engine.model.max_speed2[None] = float(speed) ** 2
 
     def set_gravity(self, g):
-        self.engine.gravity[None] = list(map(float, g))
+        self.engine.model.gravity[None] = list(map(float, g))
 
     def set_damping(self, normal=None, shear=None, local=None):
         """Critical damping ratios of the dashpots (normal, shear) and the local
@@ -326,29 +250,29 @@ class Simulation:
         Under Hertz-Mindlin the engine keeps the ratios scaled to its secant
         stiffnesses (contact.HERTZ_BETA_SCALE)."""
         e = self.engine
-        sn, ss = HERTZ_BETA_SCALE if e.law == HERTZ_MINDLIN else (1.0, 1.0)
-        for field, value, scale in ((e.beta_n, normal, sn), (e.beta_s, shear, ss),
-                                    (e.alpha, local, 1.0)):
+        sn, ss = HERTZ_BETA_SCALE if e.shape.law == HERTZ_MINDLIN else (1.0, 1.0)
+        for field, value, scale in ((e.model.beta_n, normal, sn), (e.model.beta_s, shear, ss),
+                                    (e.model.alpha, local, 1.0)):
             if value is not None:
                 field[None] = float(value) * scale
 
     def set_regrow(self, on=True):
         """Let inscribed fragments (shrink > 0) regrow into free space (relaxation 'expand')."""
-        self.engine.regrow[None] = int(bool(on))
+        self.engine.model.regrow[None] = int(bool(on))
 
     @property
     def scaled_contacts(self):
         """True when the scene was built with scaled contact radii (grow=True)."""
-        return self.engine.grow
+        return self.engine.shape.grow
 
     @property
     def breakage_criterion(self):
-        return self.engine.breakage
+        return self.engine.shape.breakage
 
     @property
     def rebuilds(self):
         """Neighbour-list rebuilds so far."""
-        return int(self.engine.rebuilds[None])
+        return int(self.engine.state.rebuilds[None])
 
     def neighbour_pairs(self):
         """Current neighbour-list pairs (i, j), i < j, as a (P, 2) slot array."""
@@ -373,7 +297,7 @@ class Simulation:
     def set_stress_sum(self, slot, s):
         """Impose a ball's stress sum sum (x_c - x_p) (x) F (N m, 3 x 3) until the next
         force pass (scenes that split a ball under a chosen load: tests, bed.py)."""
-        self.engine.stress_sum[int(slot)] = np.asarray(s, float).tolist()
+        self.engine.state.stress_sum[int(slot)] = np.asarray(s, float).tolist()
 
     def contact_radius(self, slot):
         """Radius (m) the ball in ``slot`` had in its contacts in the last force pass."""
@@ -401,18 +325,17 @@ class Simulation:
         current pose, gravity and dashpots are off, local damping is
         ``local_damping`` (a scene built with local_damping), breakage is not
         tested, and dt follows the balls' contacts (dt_safety x the limit)
-        whatever a fixed dt says. On leaving, the clock (time, step count, dt),
-        gravity, damping, wall motion and breakage tests are back as they were:
-        the simulated time has not moved."""
+        whatever a fixed dt says. On leaving, the clock (time, step count, dt), wall
+        motion and every constant of the engine's Model (gravity, damping, breakage
+        tests) are back as they were: the simulated time has not moved."""
         e = self.engine
         saved = dict(time=self.time, steps=self.steps, dt=self.dt, requested=self.requested_dt,
-                     gravity=e.gravity[None].to_numpy().tolist(), beta_n=float(e.beta_n[None]),
-                     beta_s=float(e.beta_s[None]), alpha=float(e.alpha[None]))
+                     model=e.model.values())
         e.walls.frozen_time[None] = saved["time"]
         e.walls.frozen[None] = 1
         self.set_gravity((0.0, 0.0, 0.0))
         self.set_damping(0.0, 0.0, local_damping)
-        e.check_breakage[None] = 0
+        e.model.check_breakage[None] = 0
         self.requested_dt = None
         self._primed = False
         try:
@@ -421,10 +344,7 @@ class Simulation:
             e = self.engine                  # may have grown
             e.walls.frozen[None] = 0
             e.set_clock(time=saved["time"], dt=saved["dt"], steps=saved["steps"])
-            self.set_gravity(saved["gravity"])
-            for name in ("beta_n", "beta_s", "alpha"):      # the engine's values, as they were
-                getattr(e, name)[None] = saved[name]
-            e.check_breakage[None] = 1
+            e.model.set(saved["model"])      # gravity, damping, breakage tests as they were
             self.requested_dt = saved["requested"]
             self._primed = False
 
@@ -477,7 +397,7 @@ class Simulation:
         if self.kernel_mode == "auto":
             e = self.engine
             if e.on_cpu:
-                if e.n_workers == 1 or self.active_count() < THREADS_FROM:
+                if e.shape.workers == 1 or self.active_count() < THREADS_FROM:
                     return True
                 return self.driver_choice.serial
             return self.n < SERIAL_BELOW
@@ -487,21 +407,21 @@ class Simulation:
         """True when the next chunk's driver is chosen by measurement (DriverChoice):
         auto, on a CPU with threaded workers, from THREADS_FROM active balls."""
         e = self.engine
-        return (self.kernel_mode == "auto" and e.on_cpu and e.n_workers > 1
+        return (self.kernel_mode == "auto" and e.on_cpu and e.shape.workers > 1
                 and self.active_count() >= THREADS_FROM)
 
     def active_count(self):
         """Balls in the scene (allocated slots less those exited or replaced)."""
         if self.n < THREADS_FROM:           # no fewer active than that: no readback
             return self.n
-        return int(np.count_nonzero(self.engine.p.active.to_numpy()[:self.n]))
+        return int(np.count_nonzero(self.engine.state.p.active.to_numpy()[:self.n]))
 
     def prime(self):
         """Build the neighbour list, evaluate forces and set dt (no time passes)."""
         self.engine.prime()
         self._check()
-        if self.engine.memory:
-            self.engine.p.born.fill(0)       # the birth overlaps are stored (Forces.remembered)
+        if self.engine.shape.memory:
+            self.engine.state.p.born.fill(0)   # the birth overlaps are stored (Forces.remembered)
         self._set_dt()
         self._primed = True
 
@@ -535,51 +455,34 @@ class Simulation:
             else:
                 self.engine.advance(todo, self.serial())
             self._check()
-            if int(self.engine.ejected[None]) > len(self.ejected):
-                self._log_ejected()
+            if int(self.engine.state.ejected[None]) > len(self.ejected):   # log the new ones
+                self.ejected += self.engine.ejected_rows({e["ident"] for e in self.ejected})
             if self.requested_dt is None:
                 self._set_dt()      # the contacts have changed: so may the limit
-            count = int(self.engine.broken_count[None])
-            if count:
-                slots = np.unique(self.engine.broken.to_numpy()[:count])
-                self.engine.broken_count[None] = 0
-                if on_breakage is not None:
-                    on_breakage(self, slots)
-                    if not self._primed:
-                        self.prime()
+            slots = self.engine.take_broken()
+            if len(slots) and on_breakage is not None:
+                on_breakage(self, slots)
+                if not self._primed:
+                    self.prime()
 
     def _grow(self, capacity=None, pair_capacity=None):
         e = old = self.engine
         shape = dataclasses.replace(
-            e.shape, capacity=e.capacity if capacity is None else int(capacity),
-            pair_capacity=e.pair_capacity if pair_capacity is None else int(pair_capacity))
+            e.shape, capacity=e.shape.capacity if capacity is None else int(capacity),
+            pair_capacity=e.shape.pair_capacity if pair_capacity is None else int(pair_capacity))
         self.engine = engine_pool.acquire(self, shape, e.wall_specs)
         self.engine.copy_from(old)
-
-    def _log_ejected(self):
-        """Log the balls the engine took out past the speed bound (set_eject_unbreakable)."""
-        b = self.all_balls()
-        seen = {e["ident"] for e in self.ejected}
-        fast = np.sum(b["v"] ** 2, axis=1) > float(self.engine.max_speed2[None])
-        for i in np.flatnonzero((b["active"] == 0) & (b["exit_time"] > 0) & fast &
-                                (b["strength"] == 0.0)):
-            if int(b["ident"][i]) not in seen:
-                self.ejected.append(dict(
-                    time_s=float(b["exit_time"][i]), ident=int(b["ident"][i]),
-                    diameter_mm=2e3 * float(b["radius"][i]), mass_kg=float(b["mass"][i]),
-                    speed_m_s=float(np.linalg.norm(b["v"][i])), x_m=float(b["x"][i][0]),
-                    y_m=float(b["x"][i][1]), z_m=float(b["x"][i][2])))
 
     def _check(self):
         """Handle the engine status: grow on pair overflow, raise on errors."""
         e = self.engine
-        status = int(e.status[None])
+        status = int(e.state.status[None])
         if status == OK:
             return
         if status == PAIR_OVERFLOW:
-            cur = int(e.parity[None])
-            needed = int(e.row_start[1 - cur, self.n])
-            e.status[None] = OK
+            cur = int(e.state.parity[None])
+            needed = int(e.state.row_start[1 - cur, self.n])
+            e.state.status[None] = OK
             self._grow(pair_capacity=int(1.5 * needed) + 64)
             if self._primed:
                 self.engine.complete_step()
@@ -587,21 +490,7 @@ class Simulation:
                 self.engine.prime()
             self._check()
             return
-        if status == STALLED:
-            raise SimulationError(f"step {self.steps}, t = {self.time:.6g} s: "
-                                  + STATUS_TEXT[STALLED])
-        i = int(e.bad_ball[None])
-        x = e.p.x[i].to_numpy()
-        v = e.p.v[i].to_numpy()
-        hint = ""
-        if e.breakage and float(e.p.strength[i]) == 0.0 and status != NON_FINITE:
-            hint = ("; this ball cannot break (below the comminution limit d_min): one nipped "
-                    "by rigid walls in a gap smaller than itself, alone or in a bridge of "
-                    "such balls, is squeezed out at the speed the closing gap forces on it")
-        raise SimulationError(f"step {self.steps}, t = {self.time:.6g} s: ball {int(e.p.ident[i])} "
-                              f"(slot {i}, radius {e.p.radius[i]:.4g} m) at x = {x}, v = {v}: "
-                              + str(STATUS_TEXT.get(status, status)).format(
-                                  bound=math.sqrt(float(e.max_speed2[None]))) + hint)
+        raise SimulationError(f"step {self.steps}, t = {self.time:.6g} s: " + e.stop_text(status))
 
     def energy(self):
         """Dict of energies (J): kinetic, rotational, gravity, strain_pairs, strain_walls, total."""

@@ -6,6 +6,8 @@ cannot be resized, so growing past the capacity means a new store (and a new
 engine, whose kernels compile for the new fields); :meth:`to_numpy` and
 :meth:`from_numpy` make that copy, and are also the test and output path.
 """
+import math
+
 import numpy as np
 import taichi as ti
 from taichi.lang.util import to_numpy_type
@@ -15,6 +17,42 @@ VECTORS = ("x", "v", "w", "f", "t", "x_build")
 SCALARS = ("radius", "mass", "inertia", "kn", "ks", "kn_wall", "ks_wall", "strength", "exit_time",
            "grow0", "birth_time", "relax_until", "shrink")
 INTEGERS = ("generation", "active", "ident", "born")
+
+
+def ball_columns(x, radius, v, w, mass, material, model, strength, generation, ident0):
+    """The store's columns of k new balls (centres x (k, 3) m, radii (k,) m; velocities,
+    masses (default density x volume), strengths and generations None: zero / default),
+    with material's stiffnesses for the contact model, idents from ident0."""
+    k = len(x)
+    new = {
+        "x": x, "v": np.zeros((k, 3)) if v is None else np.asarray(v, float).reshape(k, 3),
+        "w": np.zeros((k, 3)) if w is None else np.asarray(w, float).reshape(k, 3),
+        "x_build": x, "radius": radius,
+        "mass": material.density * 4.0 / 3.0 * math.pi * radius ** 3 if mass is None
+        else np.asarray(mass, float).reshape(k),
+        **dict(zip(("kn", "ks"), material.moduli(radius, model))),
+        "strength": np.zeros(k) if strength is None else np.asarray(strength, float),
+        "generation": np.zeros(k, np.int32) if generation is None
+        else np.asarray(generation, np.int32).reshape(k),
+        "active": np.ones(k, np.int32),
+        "ident": np.arange(ident0, ident0 + k, dtype=np.int32),
+    }
+    new["inertia"] = 0.4 * new["mass"] * radius ** 2
+    new["kn_wall"], new["ks_wall"] = new["kn"], new["ks"]
+    return new
+
+
+def appended(old, new):
+    """The store's arrays ``old`` (to_numpy) with the balls of ``new`` (some columns) after
+    them; a column new lacks is zero for them."""
+    k = len(new["x"])
+
+    def column(name):
+        shape = (k,) + old[name].shape[1:]
+        extra = new[name] if name in new else np.zeros(shape, old[name].dtype)
+        return np.concatenate([old[name], np.broadcast_to(extra, shape)])
+    return {name: column(name) for name in old}
+
 
 @ti.data_oriented
 class ParticleStore:

@@ -35,8 +35,8 @@ def cube_walls(speed=0.0, **kw):
 
 
 def ball_stress(sim, slot=0):
-    S = sim.engine.stress_sum.to_numpy()[slot]
-    r = sim.engine.p.radius[slot]
+    S = sim.engine.state.stress_sum.to_numpy()[slot]
+    r = sim.engine.state.p.radius[slot]
     return -0.5 * (S + S.T) / (4 / 3 * math.pi * r ** 3)
 
 
@@ -185,7 +185,7 @@ def test_breaker_replaces_the_ball_and_relaxes_with_freeze():
     assert abs(balls["mass"].sum() - mass0) <= 1e-15 * mass0
     assert b.freeze_cycles > 0
     from taichi_crusher.relax import fresh_overlaps
-    fresh = np.flatnonzero(sim.engine.p.to_numpy(sim.n)["generation"] == 1)
+    fresh = np.flatnonzero(sim.engine.state.p.to_numpy(sim.n)["generation"] == 1)
     assert len(fresh) == 3 and fresh_overlaps(sim, fresh) <= 0.01
 
 
@@ -197,7 +197,7 @@ def freeze_split(ball_walls=(), neighbours=()):
                      local_damping=True)
     sim.add_balls([[0, 0, 0]] + list(neighbours), R)
     sim.prime()
-    sim.engine.stress_sum[0] = np.diag([0.0, 0.0, -1.0]).tolist()   # compression along z
+    sim.engine.state.stress_sum[0] = np.diag([0.0, 0.0, -1.0]).tolist()   # compression along z
     b = breakage.Breaker(kind="triple", rng=np.random.default_rng(2), relaxation="freeze",
                          sigma0_ref=1e12, freeze_max_cycles=20000)
     b(sim, np.array([0]))
@@ -248,7 +248,7 @@ def test_expand_regrows_into_free_space_and_never_overlaps():
     sim = Simulation(domain=([-0.1] * 3, [0.1] * 3), walls=[plane], max_radius=R,
                      gravity=NO_GRAVITY, kernel_mode="serial", breakage=Q_CRITERION, grow=True)
     sim.add_balls([[0, 0, 0], [0.05, 0.05, 0.05]], R, extra=dict(shrink=[0.4, 0.4]))
-    sim.engine.regrow[None] = 1
+    sim.engine.model.regrow[None] = 1
     seen = []
     for _ in range(10):
         sim.run(steps=10)
@@ -304,11 +304,11 @@ def split_in_free_space(relaxation, grow_speed=1.0, beta=0.11):
                      grow=relaxation in breakage.SCALED_CONTACTS)
     sim.add_balls([[0, 0, 0]], R)
     sim.prime()
-    sim.engine.stress_sum[0] = np.diag([0.0, 0.0, -1.0]).tolist()   # compression along z
+    sim.engine.state.stress_sum[0] = np.diag([0.0, 0.0, -1.0]).tolist()   # compression along z
     b = breakage.Breaker(kind="triple", rng=np.random.default_rng(2), relaxation=relaxation,
                          grow_speed=grow_speed, sigma0_ref=1e12)        # fragments never break
     b(sim, np.array([0]))
-    fresh = np.flatnonzero(sim.engine.p.to_numpy(sim.n)["generation"] == 1)
+    fresh = np.flatnonzero(sim.engine.state.p.to_numpy(sim.n)["generation"] == 1)
     return sim, b, fresh
 
 
@@ -324,7 +324,7 @@ def test_grow_relaxation_starts_apart_and_grows_into_place():
     sim.prime()
     e0 = sim.energy()
     assert e0["strain_pairs"] == 0.0
-    assert np.abs(sim.engine.p.f.to_numpy()[fresh]).max() == 0.0
+    assert np.abs(sim.engine.state.p.f.to_numpy()[fresh]).max() == 0.0
     frag = sim.balls()
     assert np.all(frag["grow0"] == breakage.GROW_START)
     v = b.grow_speed
@@ -351,14 +351,14 @@ def test_a_growing_fragment_splits_inside_its_contact_sphere():
     lies inside the parent's current one, so the split adds no overlap."""
     sim, b, fresh = split_in_free_space("grow")
     sim.run(duration=1e-3)
-    data = sim.engine.p.to_numpy(sim.n)
+    data = sim.engine.state.p.to_numpy(sim.n)
     k = fresh[0]
     t0, t1, g0 = data["birth_time"][k], data["relax_until"][k], data["grow0"][k]
     g = 1 - (1 - g0) * (t1 - sim.time) / (t1 - t0)
     assert 0.3 < g < 1
-    sim.engine.stress_sum[k] = np.diag([-1.0, 0.0, 0.0]).tolist()
+    sim.engine.state.stress_sum[k] = np.diag([-1.0, 0.0, 0.0]).tolist()
     b(sim, np.array([k]))
-    after = sim.engine.p.to_numpy(sim.n)
+    after = sim.engine.state.p.to_numpy(sim.n)
     kids = np.arange(len(after["x"]))[after["birth_time"] == sim.time]
     assert len(kids) == 3
     a_parent = g * data["radius"][k]

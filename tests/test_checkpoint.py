@@ -167,7 +167,7 @@ def test_a_checkpoint_opens_from_python(tmp_path, monkeypatch):
     assert ck.host["phase"] in ("settling", "crushing")
     n = ck.host["sim"]["store_n"]
     assert ck.fields["p.x"].shape[1] == 3 and n <= len(ck.fields["p.x"])
-    assert ck.fields["engine.time"] == pytest.approx(ck.meta["time_s"], abs=0)
+    assert ck.fields["state.time"] == pytest.approx(ck.meta["time_s"], abs=0)
     assert "walls.gyration.w_ecc" in ck.fields
 
 

@@ -44,7 +44,7 @@ def two_ball_impact(beta, v=1.0, dt_safety=0.01):
     times, overlaps = [0.0], [-gap]
     for _ in range(200000):
         sim.run(steps=1)
-        x = sim.engine.p.x.to_numpy()
+        x = sim.engine.state.p.x.to_numpy()
         times.append(sim.time)
         overlaps.append(2 * R - (x[1, 0] - x[0, 0]))
         if overlaps[-1] < 0 < overlaps[-2]:

@@ -319,7 +319,7 @@ def mantle_energy_balance(dt_safety, until_s):
     m = b["mass"][gone]
     carried = np.sum(0.5 * m * np.sum(b["v"][gone] ** 2, axis=1)
                      + 0.5 * b["inertia"][gone] * np.sum(b["w"][gone] ** 2, axis=1)
-                     - m * (b["x"][gone] @ sim.engine.gravity[None].to_numpy()))
+                     - m * (b["x"][gone] @ sim.engine.model.gravity[None].to_numpy()))
     return sim.wall_work("mantle")[0], sim.energy()["total"] + carried - e0, int(gone.sum())
 
 

@@ -34,7 +34,7 @@ def test_broadphase_matches_brute_force_on_polydisperse_packing():
     sim.add_balls(x, r)
     sim.prime()
     listed = set(map(tuple, sim.engine.pairs().tolist()))
-    assert listed == brute_pairs(x, r, sim.engine.skin)
+    assert listed == brute_pairs(x, r, sim.engine.shape.skin)
     assert len(listed) > 150
 
 
@@ -51,15 +51,15 @@ def test_broadphase_after_moving_past_the_skin(mode):
                      capacity=len(d), kernel_mode=mode)
     sim.add_balls(x, d / 2, v=v)
     sim.run(duration=0.02)
-    assert sim.engine.rebuilds[None] >= 5
+    assert sim.engine.state.rebuilds[None] >= 5
     for _ in range(100):            # stop at a moment when some balls touch
-        b = sim.engine.p.to_numpy(sim.n)
+        b = sim.engine.state.p.to_numpy(sim.n)
         touching = brute_pairs(b["x"], b["radius"], 0.0)
         if touching:
             break
         sim.run(steps=7)
     listed = set(map(tuple, sim.engine.pairs().tolist()))
-    assert listed == brute_pairs(b["x_build"], b["radius"], sim.engine.skin)
+    assert listed == brute_pairs(b["x_build"], b["radius"], sim.engine.shape.skin)
     assert touching and touching <= listed
     assert sim.engine.contact_count() == len(touching)
 
@@ -97,7 +97,7 @@ def test_energy_conservation_and_convergence():
     E = kinetic + rotational + elastic (K delta^2 / 2 per contact).
     """
     err, sim = gas(0.04, 100_000)
-    collisions = sim.engine.rebuilds[None]
+    collisions = sim.engine.state.rebuilds[None]
     assert err < 1e-4
     assert collisions > 10
     err_half, _ = gas(0.02, 200_000)
@@ -150,10 +150,10 @@ def test_numpy_round_trip_and_capacity_growth():
     """Adding balls past the capacity grows the store and keeps every ball's state."""
     sim = small_scene(capacity=16, n=10)
     sim.run(steps=50)
-    before = sim.engine.p.to_numpy(sim.n)
+    before = sim.engine.state.p.to_numpy(sim.n)
     sim.add_balls([[0.05, 0.05, 0.09]], 0.005)
-    assert sim.engine.capacity >= 11 and sim.n == 11
-    after = sim.engine.p.to_numpy(sim.n)
+    assert sim.engine.shape.capacity >= 11 and sim.n == 11
+    after = sim.engine.state.p.to_numpy(sim.n)
     for name in ("x", "v", "w", "radius", "mass", "ident"):
         np.testing.assert_array_equal(after[name][:10], before[name])
     assert after["ident"][10] == 10
@@ -167,7 +167,7 @@ def test_pair_overflow_growth_is_exact():
     tight = small_scene(pair_capacity=2)
     ample.run(steps=3000)
     tight.run(steps=3000)
-    assert tight.engine.pair_capacity > 2
+    assert tight.engine.shape.pair_capacity > 2
     np.testing.assert_array_equal(tight.balls()["x"], ample.balls()["x"])
     np.testing.assert_array_equal(tight.balls()["w"], ample.balls()["w"])
 
@@ -245,7 +245,7 @@ def test_one_sided_revolution_wall_pushes_back_into_the_domain(side, depth):
                      gravity=NO_GRAVITY, material=Material(youngs_modulus=1e9))
     sim.add_balls([[R + depth * r, 0.0, 0.05]], r)
     sim.prime()
-    fx = sim.engine.p.f.to_numpy()[0, 0]
+    fx = sim.engine.state.p.f.to_numpy()[0, 0]
     kn = 1.0 / (1.0 / (4 * r * 1e9) + 1.0 / 1e13)
     if side == 1:
         expected = -kn * (r + depth * r) if depth > -1 else 0.0
@@ -258,7 +258,7 @@ def test_a_ball_faster_than_the_bound_stops_with_a_diagnostic():
     """numerics.max_speed_m_s: a ball thrown at 80 m/s against a 50 m/s bound stops
     the run in its first step, naming the ball, the step and the cause."""
     sim = Simulation(domain=([-1.0] * 3, [1.0] * 3), max_radius=0.01, gravity=NO_GRAVITY)
-    sim.engine.max_speed2[None] = 50.0 ** 2
+    sim.engine.model.max_speed2[None] = 50.0 ** 2
     sim.add_balls([[0, 0, 0], [0.5, 0, 0]], 0.005, v=[[0, 0, 0], [80.0, 0, 0]])
     with pytest.raises(SimulationError, match=r"step 0, .*ball 1 .*faster than the speed bound"):
         sim.run(steps=10)
@@ -273,3 +273,49 @@ def test_a_non_finite_value_stops_with_a_diagnostic(bad):
     sim.add_balls([[0, 0, 0], [0.5, 0, 0]], 0.005, v=[[0, 0, 0], [bad, 0, 0]])
     with pytest.raises(SimulationError, match=r"step 0, .*ball 1 .*non-finite position or velocity"):
         sim.run(steps=10)
+
+
+def test_a_pooled_engine_reset_for_a_new_scene_holds_a_new_engines_model_and_state():
+    """engine/fields.py's rules: reset() returns Model and State to a fresh engine's values
+    (constants, clock, counters, status); the checkpoint's fields are Model's and State's
+    and the walls', never Scratch's; a grown engine takes over the Model whole."""
+    from taichi_crusher import engine as engine_pool
+    from taichi_crusher.engine.fields import fields_of
+
+    def scalars(obj):
+        return {n: (f[None].to_numpy().tolist() if hasattr(f[None], "to_numpy") else f[None])
+                for n, f in fields_of(obj).items() if f.shape == ()}
+
+    box = walls.box([0, 0, 0], [0.1] * 3)
+    sim = Simulation(domain=([0, 0, 0], [0.1] * 3), walls=box, max_radius=0.005,
+                     contact=Contact(friction=0.4), kernel_mode="serial", capacity=8)
+    sim.add_balls([[0.05, 0.05, 0.02], [0.05, 0.05, 0.031]], 0.005)
+    sim.set_exit(0.001, 0.02)
+    sim.set_speed_bound(5.0)
+    sim.run(steps=200)
+    e = sim.engine
+    assert sim.steps == 200 and e.state.time[None] > 0 and e.model.mu[None] == 0.4
+    fresh = engine_pool.Engine(e.shape, e.wall_specs)
+    e.reset(box)
+    assert scalars(e.model) == scalars(fresh.model)
+    assert scalars(e.state) == scalars(fresh.state)
+    saved = set(e.state_fields())
+    assert {f"model.{n}" for n in fields_of(e.model)} | {f"state.{n}" for n in fields_of(e.state)} \
+        <= saved
+    assert not {n.split(".", 1)[1] for n in saved} & set(fields_of(e.scratch))
+    e.model.mu[None] = 0.3
+    e.model.gravity[None] = [0.0, 1.0, 0.0]
+    fresh.copy_from(e)
+    assert fresh.model.values() == e.model.values()
+
+
+def test_no_kernel_writes_the_model():
+    """The Model is the host's: no line of the engine's kernels assigns to one of its fields."""
+    import pathlib
+    import re
+    src = pathlib.Path(__file__).parents[1] / "taichi_crusher" / "engine"
+    writes = [f"{p.name}: {line.strip()}" for p in src.glob("*.py") if p.name != "fields.py"
+              for line in p.read_text().splitlines()
+              if re.search(r"self\.model\.\w+\[[^]]*\]\s*[-+*/]?=(?!=)|atomic_\w+\(self\.model",
+                           line)]
+    assert not writes, writes

@@ -71,8 +71,8 @@ def test_chung_ooi_1_two_spheres_head_on(E, nu, rho):
     gap = 1e-7
     sim.add_balls([[-R - gap / 2, 0, 0], [R + gap / 2, 0, 0]], R, v=[[v, 0, 0], [-v, 0, 0]])
     sim.prime()
-    t, d, f = record(sim, lambda s: 2 * R - np.diff(s.engine.p.x.to_numpy()[:2, 0])[0],
-                     lambda s: abs(float(s.engine.p.f[0][0])))
+    t, d, f = record(sim, lambda s: 2 * R - np.diff(s.engine.state.p.x.to_numpy()[:2, 0])[0],
+                     lambda s: abs(float(s.engine.state.p.f[0][0])))
     m = rho * 4 / 3 * math.pi * R ** 3
     en = hertz_moduli(E, nu)[0]
     dmax, fmax, tc = hertz_impact(en / 2, R / 2, m / 2, 2 * v)      # E* = E / (2 (1 - nu^2))
@@ -110,7 +110,8 @@ def test_chung_ooi_2_sphere_on_a_plane(E, nu, rho, plate):
     steel plate: E* from both materials): duration, overlap and force within 1 %."""
     R, v = 0.1, 0.2
     sim = on_plane(R, rho, E, nu, (0.0, 0.0, -v), plane=plate)
-    t, d, f = record(sim, lambda s: R - s.engine.p.x[0][2], lambda s: float(s.engine.p.f[0][2]))
+    t, d, f = record(sim, lambda s: R - s.engine.state.p.x[0][2],
+                     lambda s: float(s.engine.state.p.f[0][2]))
     m = rho * 4 / 3 * math.pi * R ** 3
     ball = hertz_moduli(E, nu)[0]
     estar = ball if plate is None else 1 / (1 / ball + 1 / hertz_moduli(*plate)[0])

@@ -108,9 +108,9 @@ def test_no_module_imports_one_that_imports_it_back():
     assert cycles(graph) == []
 
 
-#: modules still over the limit, at most as long as they are now: simulation.py waits for
-#: the engine's state made explicit (issue 31 item 5)
-OVER_THE_LIMIT = {"simulation.py": 610}
+#: modules allowed past the limit (none today: simulation.py came under it when the
+#: engine's fields became Model / State / Scratch, issue 31 item 5)
+OVER_THE_LIMIT = {}
 
 
 def test_modules_stay_under_500_lines():

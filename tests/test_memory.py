@@ -31,7 +31,7 @@ def split_at_rest(kind="equal", model="linear"):
     sim, b = scene(kind, model=model)
     sim.add_balls([[0, 0, 0]], R)
     sim.prime()
-    sim.engine.stress_sum[0] = np.diag([0.0, 0.0, -1.0]).tolist()
+    sim.engine.state.stress_sum[0] = np.diag([0.0, 0.0, -1.0]).tolist()
     b(sim, np.array([0]))
     sim.prime()
     frag = np.flatnonzero(sim.all_balls()["generation"] == 1)
@@ -43,7 +43,7 @@ def pair_d0(sim, a, b):
     e = sim.engine
     pairs = e.pairs()
     k = np.flatnonzero((pairs[:, 0] == min(a, b)) & (pairs[:, 1] == max(a, b)))
-    return float(e.nb_d0.to_numpy()[int(e.parity[None]), k[0]]) if len(k) else 0.0
+    return float(e.state.nb_d0.to_numpy()[int(e.state.parity[None]), k[0]]) if len(k) else 0.0
 
 
 @pytest.mark.parametrize("kind", ["triple", "equal"])
@@ -87,7 +87,7 @@ def test_pressed_beyond_its_birth_overlap_a_pair_pushes_with_the_laws_force(mode
     data["x"][j] -= eps * n
     sim.set_balls(data)
     sim.prime()
-    f = sim.engine.p.f.to_numpy()[i]
+    f = sim.engine.state.p.f.to_numpy()[i]
     r = data["radius"][i]
     if model == "linear":
         law = 0.5 * 4 * r * E * eps                                     # springs in series
@@ -108,7 +108,7 @@ def test_memory_survives_a_rebuild_and_a_renumbering_and_is_lost_on_parting():
     i, j = frag
     d0 = pair_d0(sim, i, j)
     assert d0 > 0
-    sim.engine.need_rebuild[None] = 1
+    sim.engine.state.need_rebuild[None] = 1
     sim.run(steps=1)
     assert pair_d0(sim, i, j) == d0
     ident = sim.all_balls()["ident"]
@@ -133,7 +133,7 @@ def test_memory_survives_a_rebuild_and_a_renumbering_and_is_lost_on_parting():
     data["v"][:] = 0.0
     sim.set_balls(data)
     sim.prime()
-    f = sim.engine.p.f.to_numpy()[i]
+    f = sim.engine.state.p.f.to_numpy()[i]
     assert np.linalg.norm(f) == pytest.approx(0.5 * 4 * data["radius"][i] * E * eps, rel=1e-6)
     assert sorted(ident) == sorted(sim.all_balls()["ident"])
 

@@ -33,11 +33,11 @@ def test_snapshot_fields_and_mantle_pose_are_the_engines(tmp_path):
     engine's frame at that time, whose axis and origin are geometry.mantle_pose."""
     conf = small_config(feed={"n": 1})
     sim, geo, _, _ = scene.build(conf)
-    data = sim.engine.p.to_numpy(sim.n)
+    data = sim.engine.state.p.to_numpy(sim.n)
     r = float(data["radius"][0])
     overlap = 1e-5
     data["x"][0] = (0.05, 0.0, geo.z_top + r - overlap)
-    sim.engine.p.from_numpy(data)
+    sim.engine.state.p.from_numpy(data)
     k = sim.wall_index("mantle")
     sim.engine.walls.set_gyration(k, t_start=0.0)
     sim.prime()

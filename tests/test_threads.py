@@ -34,8 +34,8 @@ def box_scene(mode, n=300, seed=5, capacity=None, pair_capacity=None, exit_hole=
     sim.add_balls(x, d / 2, v=rng.normal(0, 1.0, (n, 3)), w=rng.normal(0, 50.0, (n, 3)))
     if exit_hole:      # no floor: balls falling below z = 0 leave the scene
         sim.delete_wall("zlo")
-        sim.engine.exit_z[None] = 0.0
-        sim.engine.exit_r2[None] = 1.0
+        sim.engine.model.exit_z[None] = 0.0
+        sim.engine.model.exit_r2[None] = 1.0
     return sim
 
 
@@ -54,9 +54,9 @@ TWO_THREADS = textwrap.dedent("""
     a, b = box_scene("serial", n=120), box_scene("parallel", n=120)
     for sim in (a, b):
         sim.run(steps=1500)
-    assert b.engine.n_workers == 2 and not b.serial(), "not the threaded driver"
+    assert b.engine.shape.workers == 2 and not b.serial(), "not the threaded driver"
     assert a.steps == b.steps == 1500
-    assert a.engine.rebuilds[None] == b.engine.rebuilds[None] >= 2
+    assert a.engine.state.rebuilds[None] == b.engine.state.rebuilds[None] >= 2
     for name in ("x", "v", "w"):
         scale = np.max(np.abs(by_ident(a, name)))
         assert np.max(np.abs(by_ident(a, name) - by_ident(b, name))) < 1e-9 * scale, name
@@ -90,7 +90,7 @@ def test_threaded_workers_agree_with_serial_and_are_deterministic():
     for sim in (a, b, c):
         sim.run(steps=3000)
     assert a.steps == b.steps == 3000
-    assert a.engine.rebuilds[None] == b.engine.rebuilds[None] >= 5
+    assert a.engine.state.rebuilds[None] == b.engine.state.rebuilds[None] >= 5
     for name in ("x", "v", "w"):
         scale = np.max(np.abs(by_ident(a, name)))
         assert np.max(np.abs(by_ident(a, name) - by_ident(b, name))) < 1e-9 * scale
@@ -109,10 +109,10 @@ def test_threaded_exits_and_pair_overflow_growth():
     b = box_scene("parallel", exit_hole=True, pair_capacity=8)
     a.run(steps=4000)
     b.run(steps=4000)
-    assert b.engine.pair_capacity > 8
-    assert a.engine.exited[None] == b.engine.exited[None] > 0
-    ea = a.engine.p.to_numpy(a.n)
-    eb = b.engine.p.to_numpy(b.n)
+    assert b.engine.shape.pair_capacity > 8
+    assert a.engine.state.exited[None] == b.engine.state.exited[None] > 0
+    ea = a.engine.state.p.to_numpy(a.n)
+    eb = b.engine.state.p.to_numpy(b.n)
     left_a = np.sort(ea["ident"][ea["active"] == 0])
     left_b = np.sort(eb["ident"][eb["active"] == 0])
     np.testing.assert_array_equal(left_a, left_b)
@@ -139,11 +139,12 @@ def test_threaded_breakage_stops_on_the_same_step():
         events = []
 
         def record(s, slots):
-            events.append((s.steps, sorted(s.engine.p.to_numpy(s.n)["ident"][slots].tolist())))
+            idents = s.engine.state.p.to_numpy(s.n)["ident"][slots]
+            events.append((s.steps, sorted(idents.tolist())))
             if len(events) < 3:
-                data = s.engine.p.to_numpy(s.n)
+                data = s.engine.state.p.to_numpy(s.n)
                 data["strength"][slots] = 0.0     # no split: just go on to the next event
-                s.engine.p.from_numpy(data)
+                s.engine.state.p.from_numpy(data)
         sim.run(duration=0.012, on_breakage=record)
         return events
     serial, parallel = crush("serial"), crush("parallel")
@@ -161,7 +162,7 @@ def test_task_kernels_agree_with_serial():
     e = b.engine
     b.engine = engine_pool.acquire(b, dataclasses.replace(e.shape, workers=1), e.wall_specs)
     b.engine.copy_from(e)
-    assert b.engine.n_workers == 1
+    assert b.engine.shape.workers == 1
     for sim in (a, b):
         sim.run(steps=300)
     assert a.steps == b.steps == 300
@@ -180,12 +181,12 @@ def test_a_barrier_that_waits_in_vain_stops_with_a_diagnostic():
     sim = box_scene("parallel", n=60)
     e = sim.engine
     sim.engine = engine_pool.acquire(   # one more worker than the pool's threads
-        sim, dataclasses.replace(e.shape, workers=e.n_workers + 1), e.wall_specs)
+        sim, dataclasses.replace(e.shape, workers=e.shape.workers + 1), e.wall_specs)
     sim.engine.copy_from(e)
-    sim.engine.spin_limit[None] = 200_000
+    sim.engine.model.spin_limit[None] = 200_000
     with pytest.raises(SimulationError, match="parallel workers did not all run at once"):
         sim.run(steps=100)
-    assert int(sim.engine.status[None]) == STALLED
+    assert int(sim.engine.state.status[None]) == STALLED
 
 
 @pytest.mark.slow
@@ -199,9 +200,9 @@ def test_sorting_slots_keeps_the_physics():
     order = b.sort_balls()
     assert sorted(order.tolist()) == list(range(b.n))
     assert not np.array_equal(order, np.arange(b.n))
-    ident = b.engine.p.to_numpy(b.n)["ident"]
-    x = b.engine.p.to_numpy(b.n)["x"]
-    cells = np.floor((x - np.asarray(b.engine.domain_lo)) / b.engine.cell_size).astype(int)
+    ident = b.engine.state.p.to_numpy(b.n)["ident"]
+    x = b.engine.state.p.to_numpy(b.n)["x"]
+    cells = np.floor((x - np.asarray(b.engine.shape.domain_lo)) / b.engine.cell_size).astype(int)
     cid = (cells[:, 0] * b.engine.dims[1] + cells[:, 1]) * b.engine.dims[2] + cells[:, 2]
     assert np.all(np.diff(cid) >= 0)
     assert len(set(ident.tolist())) == b.n

@@ -105,8 +105,8 @@ def energy_bounded(dt_safety, steps, model="linear"):
     sim.add_balls(x, d / 2)
     sim.run(duration=0.3)                 # settle with dashpots (the pack under gravity)
     e = sim.engine
-    e.beta_n[None] = 0.0
-    e.beta_s[None] = 0.0
+    e.model.beta_n[None] = 0.0
+    e.model.beta_s[None] = 0.0
     sim.prime()
     e0 = sim.energy()
     contacts = e.contact_count()

@@ -1,6 +1,7 @@
 """The DEM engine: Taichi fields, neighbour list, contact forces and the time step.
 
-One :class:`Engine` owns the fields of one scene at a fixed capacity (core.py);
+One :class:`Engine` owns the fields of one scene at a fixed capacity (core.py), in
+three objects (fields.py: Model, State, Scratch);
 its components each have one job: grid.py (broadphase and neighbour list),
 forces.py (contacts and ball stress), step.py (the step's phases, in order, the
 one place the step is written), drivers.py (serial, threaded and parallel-task
@@ -14,7 +15,8 @@ grid-cell order (:meth:`Engine.permute`), so that neighbours lie close in memory
 and each worker's range is a compact region with few cross contacts.
 """
 from .core import Engine
-from .drivers import KERNEL_MODES, SPIN_LIMIT, THREAD_CHUNK, DriverChoice, default_workers
+from .drivers import (KERNEL_MODES, SERIAL_BELOW, SPIN_LIMIT, THREAD_CHUNK, THREADS_FROM,
+                      DriverChoice, default_workers)
 from .pool import acquire
 from .shape import Shape
 from .status import (COMPLETE, ESCAPED, FORCE_CRITERION, NO_BREAKAGE, NON_FINITE, OK,
@@ -22,7 +24,8 @@ from .status import (COMPLETE, ESCAPED, FORCE_CRITERION, NO_BREAKAGE, NON_FINITE
                      STATUS_TEXT, STEP, TOO_FAST, SimulationError)
 
 __all__ = ["Engine", "Shape", "acquire", "default_workers", "DriverChoice", "KERNEL_MODES",
-           "SPIN_LIMIT", "THREAD_CHUNK", "COMPLETE", "ESCAPED", "FORCE_CRITERION",
+           "SERIAL_BELOW", "SPIN_LIMIT", "THREAD_CHUNK", "THREADS_FROM", "COMPLETE", "ESCAPED",
+           "FORCE_CRITERION",
            "NO_BREAKAGE", "NON_FINITE", "OK", "OUT_OF_DOMAIN", "PAIR_OVERFLOW", "PRIME",
            "Q_CRITERION", "Q_OVER_SIGMA", "STALLED", "STATUS_TEXT", "STEP", "TOO_FAST",
            "SimulationError"]

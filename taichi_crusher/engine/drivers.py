@@ -24,6 +24,16 @@ from .status import COMPLETE, OK, PRIME, STALLED, STEP
 
 #: numerics.kernel_mode: chosen per chunk by measurement, one serial launch, parallel tasks
 KERNEL_MODES = ("auto", "serial", "parallel")
+#: From this many balls auto runs the threaded workers (Simulation.serial). On the 2-core
+#: reference machine 2 threads against serial: 0.91x at 100 balls, 1.51x at 300, 1.78x at
+#: 1,000 (the lowest balls of the settled benchmark bed, bench/throughput.py --crossover,
+#: bench/results/throughput_crossover.csv), and no gain on the paper case's 200 balls,
+#: whose breakage events keep launches short (bench/results/profile_modes.csv).
+THREADS_FROM = 500
+#: Without threaded workers (a GPU), below this many balls one serial launch of many
+#: steps beats parallel (atomic, multi-task) launches (measured on the CPU: serial 6.2 vs
+#: parallel tasks 3.3 M particle-steps/s at N = 20,000).
+SERIAL_BELOW = 100_000
 
 #: Taichi (1.7, CPU) runs a range-for as one contiguous chunk of iterations per thread,
 #: of at least 512 (its IR: max(ceil(n / threads), 512)); a loop of n_workers x
@@ -108,7 +118,7 @@ class Drivers:
         """``nsteps`` steps: serial-fused, or in parallel (CPU: threaded workers)."""
         if serial:
             self.advance_serial(nsteps, STEP)
-        elif self.n_workers > 1:
+        elif self.shape.workers > 1:
             self.advance_threads(nsteps)
         else:
             self.advance_parallel(nsteps)
@@ -129,15 +139,15 @@ class Drivers:
         serial runs stay bitwise reproducible."""
         ti.loop_config(serialize=True)
         for _ in range(nsteps):
-            if self.status[None] == OK and self.broken_count[None] == 0:
-                self.step_phases(mode, 0, 0, self.n_alloc[None], False, 0)
+            if self.state.status[None] == OK and self.state.broken_count[None] == 0:
+                self.step_phases(mode, 0, 0, self.state.n_alloc[None], False, 0)
 
     # ------------------------------------------------------------ parallel tasks
     @ti.kernel
     def parallel_step(self) -> ti.i32:
         """One step, each phase a parallel task; returns 1 on a stop event."""
-        self.step_phases(STEP, 0, 0, self.n_alloc[None], False, 0)
-        return (self.status[None] != OK) + (self.broken_count[None] > 0)
+        self.step_phases(STEP, 0, 0, self.state.n_alloc[None], False, 0)
+        return (self.state.status[None] != OK) + (self.state.broken_count[None] > 0)
 
     def advance_parallel(self, nsteps):
         """``nsteps`` steps, each phase a parallel task (atomic sums: the GPU path)."""
@@ -153,9 +163,10 @@ class Drivers:
         to start on these CPUs; a barrier well under one). Stops early on a status
         or a breakage like advance_serial. Deterministic for a given thread count
         (no atomic sums); agrees with the serial kernel to round-off."""
-        self.bar_count[None] = 0      # serial task: a worker that left early may have arrived
-        ti.loop_config(parallelize=self.n_workers)
-        for slot in range(self.n_workers * THREAD_CHUNK):
+        # serial task: a worker that left early may have arrived
+        self.scratch.bar_count[None] = 0
+        ti.loop_config(parallelize=self.shape.workers)
+        for slot in range(self.shape.workers * THREAD_CHUNK):
             if slot % THREAD_CHUNK == 0:
                 self.worker(slot // THREAD_CHUNK, nsteps)
 
@@ -164,11 +175,11 @@ class Drivers:
         """Worker tid of advance_threads: the step for its own slots, nsteps times
         (every worker decides to stop at the same barrier)."""
         lo, hi = self.share(tid)
-        g = self.bar_gen[None]
+        g = self.scratch.bar_gen[None]
         done = 0
         while done < nsteps:
-            if ti.atomic_or(self.status[None], 0) != OK or \
-                    ti.atomic_or(self.broken_count[None], 0) != 0:
+            if ti.atomic_or(self.state.status[None], 0) != OK or \
+                    ti.atomic_or(self.state.broken_count[None], 0) != 0:
                 break
             g = self.step_phases(STEP, tid, lo, hi, True, g)
             done += 1
@@ -176,8 +187,8 @@ class Drivers:
     @ti.func
     def share(self, tid):
         """Slots [lo, hi) of worker tid (contiguous, equal counts)."""
-        n = self.n_alloc[None]
-        per = (n + self.n_workers - 1) // self.n_workers
+        n = self.state.n_alloc[None]
+        per = (n + self.shape.workers - 1) // self.shape.workers
         lo = ti.min(tid * per, n)
         return lo, ti.min(lo + per, n)
 
@@ -187,15 +198,15 @@ class Drivers:
         has passed; returns g + 1). A spinning worker leaves when the status is no
         longer OK, and gives up with STALLED after SPIN_LIMIT spins (a worker that
         never started would otherwise hang the process)."""
-        if ti.atomic_add(self.bar_count[None], 1) == self.n_workers - 1:
-            ti.atomic_sub(self.bar_count[None], self.n_workers)
-            ti.atomic_add(self.bar_gen[None], 1)
+        if ti.atomic_add(self.scratch.bar_count[None], 1) == self.shape.workers - 1:
+            ti.atomic_sub(self.scratch.bar_count[None], self.shape.workers)
+            ti.atomic_add(self.scratch.bar_gen[None], 1)
         else:
             spins = 0
-            while ti.atomic_or(self.bar_gen[None], 0) == g:
+            while ti.atomic_or(self.scratch.bar_gen[None], 0) == g:
                 spins += 1
-                if ti.atomic_or(self.status[None], 0) != OK:
+                if ti.atomic_or(self.state.status[None], 0) != OK:
                     break
-                if spins > self.spin_limit[None]:
-                    self.status[None] = STALLED
+                if spins > self.model.spin_limit[None]:
+                    self.state.status[None] = STALLED
         return g + 1

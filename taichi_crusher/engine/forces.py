@@ -25,25 +25,25 @@ class Forces:
         summed into the walls' loads after the pass): plain stores when ``threaded``
         (only worker tid writes its row), atomic adds otherwise.
         """
-        m = self.p.mass[i]
-        xi = self.p.x[i]
+        m = self.state.p.mass[i]
+        xi = self.state.p.x[i]
         ri = self.contact_radius(i, time)
         expanding = 0
-        if ti.static(self.grow):
-            self.rc[i] = ri
-            self.gap[i] = self.p.radius[i] - ri      # room it may regrow by, at most
-            expanding = self.regrow[None] and self.p.shrink[i] > 0.0
-        f = m * self.gravity[None]
+        if ti.static(self.shape.grow):
+            self.scratch.rc[i] = ri
+            self.scratch.gap[i] = self.state.p.radius[i] - ri      # room it may regrow by, at most
+            expanding = self.model.regrow[None] and self.state.p.shrink[i] > 0.0
+        f = m * self.model.gravity[None]
         tq = ti.Vector([0.0, 0.0, 0.0])
         stress = ti.Matrix.zero(float, 3, 3)
         fmax = 0.0
         for k in range(self.n_walls):
             touching = 0
-            if ti.static(self.grow):
+            if ti.static(self.shape.grow):
                 if expanding and self.walls.active[k]:
-                    near, _n, gdist, _p = self.walls.closest(k, xi, self.p.radius[i], time)
+                    near, _n, gdist, _p = self.walls.closest(k, xi, self.state.p.radius[i], time)
                     if near:
-                        self.gap[i] = ti.min(self.gap[i], gdist - ri)
+                        self.scratch.gap[i] = ti.min(self.scratch.gap[i], gdist - ri)
             if self.walls.active[k]:
                 hit, nrm, dist, wp = self.walls.closest(k, xi, ri, time)
                 if hit:
@@ -51,43 +51,44 @@ class Forces:
                     delta = ri - dist
                     xc = xi + (ri - 0.5 * delta) * nrm
                     vwall = self.walls.point_velocity(k, xc, time)
-                    vball = self.p.v[i] + self.p.w[i].cross(xc - xi)
-                    if ti.static(self.memory):
-                        d0 = self.remembered(self.wall_d0[i, k], delta, self.p.born[i])
-                        self.wall_d0[i, k] = d0
+                    vball = self.state.p.v[i] + self.state.p.w[i].cross(xc - xi)
+                    if ti.static(self.shape.memory):
+                        d0 = self.remembered(self.state.wall_d0[i, k], delta, self.state.p.born[i])
+                        self.state.wall_d0[i, k] = d0
                         delta -= d0
-                    kn = series(self.p.kn_wall[i], self.walls.kn[k])
-                    ks = series(self.p.ks_wall[i], self.walls.ks[k])
-                    if ti.static(self.law != LINEAR):
+                    kn = series(self.state.p.kn_wall[i], self.walls.kn[k])
+                    ks = series(self.state.p.ks_wall[i], self.walls.ks[k])
+                    if ti.static(self.shape.law != LINEAR):
                         kn, ks = hertz_secant(kn, ks, ri, delta)      # R* = r against a wall
                     fc, fs, slide = linear_law(nrm, delta, vwall - vball, kn, ks,
-                                               dashpot(self.beta_n[None], m, kn),
-                                               dashpot(self.beta_s[None], m, ks),
-                                               self.walls.mu[k], self.wall_fs[i, k], dt_inc)
-                    self.wall_fs[i, k] = fs
+                                               dashpot(self.model.beta_n[None], m, kn),
+                                               dashpot(self.model.beta_s[None], m, ks),
+                                               self.walls.mu[k], self.state.wall_fs[i, k], dt_inc)
+                    self.state.wall_fs[i, k] = fs
                     f += fc
                     tq += (xc - xi).cross(fc)
-                    if ti.static(self.breakage):
+                    if ti.static(self.shape.breakage):
                         stress += (xc - xi).outer_product(fc)
                         fmax = ti.max(fmax, fc.norm())
                     tw = (xc - self.walls.reference(k, time)).cross(fc)
                     if ti.static(threaded):   # plain stores: only worker tid writes its row
-                        self.acc_force[tid, k] = self.acc_force[tid, k] - fc
-                        self.acc_torque[tid, k] = self.acc_torque[tid, k] - tw
-                        self.acc_power[tid, k] = self.acc_power[tid, k] + fc.dot(vwall)
+                        self.scratch.acc_force[tid, k] = self.scratch.acc_force[tid, k] - fc
+                        self.scratch.acc_torque[tid, k] = self.scratch.acc_torque[tid, k] - tw
+                        self.scratch.acc_power[tid, k] = (self.scratch.acc_power[tid, k]
+                                                          + fc.dot(vwall))
                     else:
-                        self.acc_force[tid, k] -= fc
-                        self.acc_torque[tid, k] -= tw
-                        self.acc_power[tid, k] += fc.dot(vwall)
+                        self.scratch.acc_force[tid, k] -= fc
+                        self.scratch.acc_torque[tid, k] -= tw
+                        self.scratch.acc_power[tid, k] += fc.dot(vwall)
             if not touching:
-                self.wall_fs[i, k] = ti.Vector([0.0, 0.0, 0.0])
-                if ti.static(self.memory):
-                    self.wall_d0[i, k] = 0.0
-        self.p.f[i] = f
-        self.p.t[i] = tq
-        if ti.static(self.breakage):
-            self.stress_sum[i] = stress
-            self.max_force[i] = fmax
+                self.state.wall_fs[i, k] = ti.Vector([0.0, 0.0, 0.0])
+                if ti.static(self.shape.memory):
+                    self.state.wall_d0[i, k] = 0.0
+        self.state.p.f[i] = f
+        self.state.p.t[i] = tq
+        if ti.static(self.shape.breakage):
+            self.state.stress_sum[i] = stress
+            self.state.max_force[i] = fmax
 
     @ti.func
     def remembered(self, d0, delta, born):
@@ -109,22 +110,22 @@ class Forces:
         physics.md §4), whose contact radius grows linearly from grow0 x that at its
         birth_time to all of it at relax_until. Its mass is the full fragment's
         from birth."""
-        r = self.p.radius[i]
-        if ti.static(self.grow):
-            r *= 1.0 - self.p.shrink[i]
+        r = self.state.p.radius[i]
+        if ti.static(self.shape.grow):
+            r *= 1.0 - self.state.p.shrink[i]
             t = time
-            t1 = self.p.relax_until[i]
+            t1 = self.state.p.relax_until[i]
             if t < t1:
-                g0 = self.p.grow0[i]
-                r *= 1.0 - (1.0 - g0) * (t1 - t) / (t1 - self.p.birth_time[i])
+                g0 = self.state.p.grow0[i]
+                r *= 1.0 - (1.0 - g0) * (t1 - t) / (t1 - self.state.p.birth_time[i])
         return r
 
     @ti.func
     def pass_radius(self, i):
         """contact_radius(i) as the wall loop of this force pass stored it."""
-        r = self.p.radius[i]
-        if ti.static(self.grow):
-            r = self.rc[i]
+        r = self.state.p.radius[i]
+        if ti.static(self.shape.grow):
+            r = self.scratch.rc[i]
         return r
 
     @ti.func
@@ -136,55 +137,55 @@ class Forces:
         lever arm from j) goes to cross slot c, c + 1, ... for its owner to
         gather. Returns the next free cross slot.
         """
-        xi = self.p.x[i]
+        xi = self.state.p.x[i]
         ri = self.pass_radius(i)
-        mi = self.p.mass[i]
+        mi = self.state.p.mass[i]
         fi = ti.Vector([0.0, 0.0, 0.0])
         ti_ = ti.Vector([0.0, 0.0, 0.0])
         si = ti.Matrix.zero(float, 3, 3)
         fmi = 0.0
-        for kk in range(self.row_start[cur, i], self.row_start[cur, i + 1]):
-            j = self.nb_j[cur, kk]
-            d = self.p.x[j] - xi
+        for kk in range(self.state.row_start[cur, i], self.state.row_start[cur, i + 1]):
+            j = self.state.nb_j[cur, kk]
+            d = self.state.p.x[j] - xi
             dist2 = d.norm_sqr()
             rsum = ri + self.pass_radius(j)
-            if ti.static(self.grow):
-                if self.regrow[None] and self.p.active[j] and \
-                        (self.p.shrink[i] > 0.0 or self.p.shrink[j] > 0.0):
+            if ti.static(self.shape.grow):
+                if self.model.regrow[None] and self.state.p.active[j] and \
+                        (self.state.p.shrink[i] > 0.0 or self.state.p.shrink[j] > 0.0):
                     gap = ti.sqrt(dist2) - rsum          # order-free: atomic min is exact
-                    ti.atomic_min(self.gap[i], gap)
-                    ti.atomic_min(self.gap[j], gap)
+                    ti.atomic_min(self.scratch.gap[i], gap)
+                    ti.atomic_min(self.scratch.gap[j], gap)
             fs_new = ti.Vector([0.0, 0.0, 0.0])
             d0_new = 0.0
             fc = ti.Vector([0.0, 0.0, 0.0])
             arm_j = ti.Vector([0.0, 0.0, 0.0])
-            if self.p.active[j] and dist2 < rsum * rsum:
+            if self.state.p.active[j] and dist2 < rsum * rsum:
                 dist = ti.sqrt(dist2)
                 nrm = d / dist
                 delta = rsum - dist
                 xc = xi + (ri - 0.5 * delta) * nrm
-                arm_j = xc - self.p.x[j]
-                vi = self.p.v[i] + self.p.w[i].cross(xc - xi)
-                vj = self.p.v[j] + self.p.w[j].cross(arm_j)
-                mj = self.p.mass[j]
+                arm_j = xc - self.state.p.x[j]
+                vi = self.state.p.v[i] + self.state.p.w[i].cross(xc - xi)
+                vj = self.state.p.v[j] + self.state.p.w[j].cross(arm_j)
+                mj = self.state.p.mass[j]
                 mc = mi * mj / (mi + mj)
-                if ti.static(self.memory):
-                    d0_new = self.remembered(self.nb_d0[cur, kk], delta,
-                                             self.p.born[i] or self.p.born[j])
+                if ti.static(self.shape.memory):
+                    d0_new = self.remembered(self.state.nb_d0[cur, kk], delta,
+                                             self.state.p.born[i] or self.state.p.born[j])
                     delta -= d0_new
-                kn = series(self.p.kn[i], self.p.kn[j])
-                ks = series(self.p.ks[i], self.p.ks[j])
-                if ti.static(self.law != LINEAR):
+                kn = series(self.state.p.kn[i], self.state.p.kn[j])
+                ks = series(self.state.p.ks[i], self.state.p.ks[j])
+                if ti.static(self.shape.law != LINEAR):
                     rj = self.pass_radius(j)
                     kn, ks = hertz_secant(kn, ks, ri * rj / rsum, delta)
                 fc, fs, slide = linear_law(nrm, delta, vj - vi, kn, ks,
-                                           dashpot(self.beta_n[None], mc, kn),
-                                           dashpot(self.beta_s[None], mc, ks),
-                                           self.mu[None], self.nb_fs[cur, kk], dt_inc)
+                                           dashpot(self.model.beta_n[None], mc, kn),
+                                           dashpot(self.model.beta_s[None], mc, ks),
+                                           self.model.mu[None], self.state.nb_fs[cur, kk], dt_inc)
                 fs_new = fs
                 fi += fc
                 ti_ += (xc - xi).cross(fc)
-                if ti.static(self.breakage):
+                if ti.static(self.shape.breakage):
                     si += (xc - xi).outer_product(fc)
                     fmi = ti.max(fmi, fc.norm())
                 if ti.static(not threaded):
@@ -193,27 +194,27 @@ class Forces:
                     self.apply_share(j, fc, arm_j, True)
             if ti.static(threaded):
                 if j >= hi:
-                    self.cross_j[c] = j
-                    self.cross_fc[c] = fc
-                    self.cross_arm[c] = arm_j
+                    self.scratch.cross_j[c] = j
+                    self.scratch.cross_fc[c] = fc
+                    self.scratch.cross_arm[c] = arm_j
                     c += 1
-            self.nb_fs[cur, kk] = fs_new
-            if ti.static(self.memory):
-                self.nb_d0[cur, kk] = d0_new
+            self.state.nb_fs[cur, kk] = fs_new
+            if ti.static(self.shape.memory):
+                self.state.nb_d0[cur, kk] = d0_new
         if ti.static(threaded):   # the worker owns ball i: plain read-modify-write
-            self.p.f[i] = self.p.f[i] + fi
-            if ti.static(self.rotation):
-                self.p.t[i] = self.p.t[i] + ti_
-            if ti.static(self.breakage):
-                self.stress_sum[i] = self.stress_sum[i] + si
-                self.max_force[i] = ti.max(self.max_force[i], fmi)
+            self.state.p.f[i] = self.state.p.f[i] + fi
+            if ti.static(self.shape.rotation):
+                self.state.p.t[i] = self.state.p.t[i] + ti_
+            if ti.static(self.shape.breakage):
+                self.state.stress_sum[i] = self.state.stress_sum[i] + si
+                self.state.max_force[i] = ti.max(self.state.max_force[i], fmi)
         else:                     # atomic in parallel tasks (demoted in serial code)
-            self.p.f[i] += fi
-            if ti.static(self.rotation):
-                self.p.t[i] += ti_
-            if ti.static(self.breakage):
-                self.stress_sum[i] += si
-                ti.atomic_max(self.max_force[i], fmi)
+            self.state.p.f[i] += fi
+            if ti.static(self.shape.rotation):
+                self.state.p.t[i] += ti_
+            if ti.static(self.shape.breakage):
+                self.state.stress_sum[i] += si
+                ti.atomic_max(self.state.max_force[i], fmi)
         return c
 
     @ti.func
@@ -221,19 +222,19 @@ class Forces:
         """Ball j's share of a contact whose force on its partner is fc (lever arm
         from j): plain read-modify-write when one worker owns j, else atomic."""
         if ti.static(plain):
-            self.p.f[j] = self.p.f[j] - fc
-            if ti.static(self.rotation):
-                self.p.t[j] = self.p.t[j] - arm_j.cross(fc)
-            if ti.static(self.breakage):
-                self.stress_sum[j] = self.stress_sum[j] - arm_j.outer_product(fc)
-                self.max_force[j] = ti.max(self.max_force[j], fc.norm())
+            self.state.p.f[j] = self.state.p.f[j] - fc
+            if ti.static(self.shape.rotation):
+                self.state.p.t[j] = self.state.p.t[j] - arm_j.cross(fc)
+            if ti.static(self.shape.breakage):
+                self.state.stress_sum[j] = self.state.stress_sum[j] - arm_j.outer_product(fc)
+                self.state.max_force[j] = ti.max(self.state.max_force[j], fc.norm())
         else:
-            self.p.f[j] -= fc
-            if ti.static(self.rotation):
-                self.p.t[j] -= arm_j.cross(fc)
-            if ti.static(self.breakage):
-                self.stress_sum[j] -= arm_j.outer_product(fc)
-                ti.atomic_max(self.max_force[j], fc.norm())
+            self.state.p.f[j] -= fc
+            if ti.static(self.shape.rotation):
+                self.state.p.t[j] -= arm_j.cross(fc)
+            if ti.static(self.shape.breakage):
+                self.state.stress_sum[j] -= arm_j.outer_product(fc)
+                ti.atomic_max(self.state.max_force[j], fc.norm())
 
     @ti.func
     def stress(self, i):
@@ -243,23 +244,23 @@ class Forces:
         so a ball whose contact sphere is smaller (a growing or inscribed fragment)
         under a platen load F reads q = 0.9003 F / d^2 with its own d, whatever its
         contact radius (the arms are radial: x_c - x_p = (r_c - delta/2) n)."""
-        r = self.p.radius[i]
+        r = self.state.p.radius[i]
         arm = 1.0
-        if ti.static(self.grow):
-            arm = r / self.rc[i]
-        S = self.stress_sum[i]
+        if ti.static(self.shape.grow):
+            arm = r / self.scratch.rc[i]
+        S = self.state.stress_sum[i]
         return -(S + S.transpose()) * (0.5 * arm / (4.0 / 3.0 * ti.math.pi * r ** 3))
 
     @ti.func
     def reaches_strength(self, i):
         """Criterion of ball i: q >= 0.9 sigma_s, or max contact force >= sigma_s d^2."""
         hit = 0
-        if ti.static(self.breakage == Q_CRITERION):
+        if ti.static(self.shape.breakage == Q_CRITERION):
             sigma = self.stress(i)
             dev = sigma - sigma.trace() / 3.0 * ti.Matrix.identity(float, 3)
             q = ti.sqrt((dev * dev).sum() / 3.0)
-            hit = q >= Q_OVER_SIGMA * self.p.strength[i]
-        if ti.static(self.breakage == FORCE_CRITERION):
-            d = 2.0 * self.p.radius[i]
-            hit = self.max_force[i] >= self.p.strength[i] * d * d
+            hit = q >= Q_OVER_SIGMA * self.state.p.strength[i]
+        if ti.static(self.shape.breakage == FORCE_CRITERION):
+            d = 2.0 * self.state.p.radius[i]
+            hit = self.state.max_force[i] >= self.state.p.strength[i] * d * d
         return hit

@@ -19,7 +19,7 @@ from .status import PAIR_OVERFLOW
 class Grid:
     @ti.func
     def cell_of(self, x):
-        lo = ti.Vector(self.domain_lo)
+        lo = ti.Vector(self.shape.domain_lo)
         ix = ti.cast(ti.floor((x - lo) / self.cell_size), ti.i32)
         for d in ti.static(range(3)):
             ix[d] = ti.math.clamp(ix[d], 0, self.dims[d] - 1)
@@ -33,32 +33,35 @@ class Grid:
     def build_grid(self):
         """Counting sort of active balls into cells (serial: call inside a serial scope)."""
         for cidx in range(self.n_cells):
-            self.cell_count[cidx] = 0
-        n = self.n_alloc[None]
+            self.scratch.cell_count[cidx] = 0
+        n = self.state.n_alloc[None]
         for i in range(n):
-            if self.p.active[i]:
-                cid = self.cell_id(self.cell_of(self.p.x[i]))
-                self.cell_count[cid] = self.cell_count[cid] + 1   # plain: one thread builds
+            if self.state.p.active[i]:
+                cid = self.cell_id(self.cell_of(self.state.p.x[i]))
+                # plain: one thread builds
+                self.scratch.cell_count[cid] = self.scratch.cell_count[cid] + 1
         running = 0
         for cidx in range(self.n_cells):
-            self.cell_start[cidx] = running
-            running += self.cell_count[cidx]
-            self.cell_count[cidx] = 0
-        self.cell_start[self.n_cells] = running
+            self.scratch.cell_start[cidx] = running
+            running += self.scratch.cell_count[cidx]
+            self.scratch.cell_count[cidx] = 0
+        self.scratch.cell_start[self.n_cells] = running
         for i in range(n):
-            if self.p.active[i]:
-                cid = self.cell_id(self.cell_of(self.p.x[i]))
-                self.cell_items[self.cell_start[cid] + self.cell_count[cid]] = i
-                self.cell_count[cid] = self.cell_count[cid] + 1   # plain: one thread builds
+            if self.state.p.active[i]:
+                cid = self.cell_id(self.cell_of(self.state.p.x[i]))
+                slot = self.scratch.cell_start[cid] + self.scratch.cell_count[cid]
+                self.scratch.cell_items[slot] = i
+                # plain: one thread builds
+                self.scratch.cell_count[cid] = self.scratch.cell_count[cid] + 1
 
     @ti.func
     def scan_row(self, i, fill: ti.template(), new, old):
         """Visit neighbours j > i within r_i + r_j + skin; count them or fill row i."""
-        xi = self.p.x[i]
-        ri = self.p.radius[i]
+        xi = self.state.p.x[i]
+        ri = self.state.p.radius[i]
         base = self.cell_of(xi)
         count = 0
-        k = self.row_start[new, i]
+        k = self.state.row_start[new, i]
         for o in range(27):
             nb = base + ti.Vector([o // 9 - 1, (o // 3) % 3 - 1, o % 3 - 1])
             inside = 1
@@ -67,23 +70,24 @@ class Grid:
                     inside = 0
             if inside:
                 cid = self.cell_id(nb)
-                for s in range(self.cell_start[cid], self.cell_start[cid + 1]):
-                    j = self.cell_items[s]
+                for s in range(self.scratch.cell_start[cid], self.scratch.cell_start[cid + 1]):
+                    j = self.scratch.cell_items[s]
                     if j > i:
-                        cut = ri + self.p.radius[j] + self.skin
-                        if (self.p.x[j] - xi).norm_sqr() < cut * cut:
+                        cut = ri + self.state.p.radius[j] + self.shape.skin
+                        if (self.state.p.x[j] - xi).norm_sqr() < cut * cut:
                             if ti.static(fill):
-                                self.nb_j[new, k] = j
+                                self.state.nb_j[new, k] = j
                                 fs = ti.Vector([0.0, 0.0, 0.0])
                                 d0 = 0.0
-                                for m in range(self.row_start[old, i], self.row_start[old, i + 1]):
-                                    if self.nb_j[old, m] == j:
-                                        fs = self.nb_fs[old, m]
-                                        if ti.static(self.memory):
-                                            d0 = self.nb_d0[old, m]
-                                self.nb_fs[new, k] = fs
-                                if ti.static(self.memory):
-                                    self.nb_d0[new, k] = d0
+                                for m in range(self.state.row_start[old, i],
+                                               self.state.row_start[old, i + 1]):
+                                    if self.state.nb_j[old, m] == j:
+                                        fs = self.state.nb_fs[old, m]
+                                        if ti.static(self.shape.memory):
+                                            d0 = self.state.nb_d0[old, m]
+                                self.state.nb_fs[new, k] = fs
+                                if ti.static(self.shape.memory):
+                                    self.state.nb_d0[new, k] = d0
                                 k += 1
                             else:
                                 count += 1
@@ -93,30 +97,31 @@ class Grid:
     def count_row(self, i, new, old):
         """Rebuild step 1, per row: the pair count of row i into row_start[new, i + 1]."""
         count = 0
-        if self.p.active[i]:
+        if self.state.p.active[i]:
             count = self.scan_row(i, False, new, old)
-        self.row_start[new, i + 1] = count
+        self.state.row_start[new, i + 1] = count
 
     @ti.func
     def sum_row_starts(self, new, n):
         """Rebuild step 2 (serial): row counts -> row starts; PAIR_OVERFLOW if the
         pairs exceed the capacity (the current list stays intact)."""
-        self.row_start[new, 0] = 0
+        self.state.row_start[new, 0] = 0
         for i in range(n):
-            self.row_start[new, i + 1] = self.row_start[new, i + 1] + self.row_start[new, i]
-        if self.row_start[new, n] > self.pair_capacity:
-            self.status[None] = PAIR_OVERFLOW
+            self.state.row_start[new, i + 1] = (self.state.row_start[new, i + 1]
+                                                + self.state.row_start[new, i])
+        if self.state.row_start[new, n] > self.shape.pair_capacity:
+            self.state.status[None] = PAIR_OVERFLOW
 
     @ti.func
     def fill_row(self, i, new, old):
         """Rebuild step 3, per row: the pairs of row i with their history; x_build."""
-        if self.p.active[i]:
+        if self.state.p.active[i]:
             self.scan_row(i, True, new, old)
-        self.p.x_build[i] = self.p.x[i]
+        self.state.p.x_build[i] = self.state.p.x[i]
 
     @ti.func
     def flip_list(self, new):
         """Rebuild step 4 (serial): the new buffer becomes the current list."""
-        self.parity[None] = new
-        self.need_rebuild[None] = 0
-        self.rebuilds[None] += 1
+        self.state.parity[None] = new
+        self.state.need_rebuild[None] = 0
+        self.state.rebuilds[None] += 1

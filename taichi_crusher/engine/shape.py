@@ -18,7 +18,9 @@ class Shape:
     local_damping, breakage, grow: structural switches compiled in or out (grow: scaled
     contact radii); workers: threaded workers, one per CPU thread of the runtime unless
     given; law: the contact law (contact.LINEAR or contact.HERTZ_MINDLIN); memory:
-    contacts remember the overlap they were born with (relaxation 'memory')."""
+    contacts remember the overlap they were born with (relaxation 'memory'). No field has
+    a default here (workers has none that is right for every machine): Shape.of fills
+    them in and normalises the types."""
     capacity: int
     pair_capacity: int
     walls: tuple
@@ -26,13 +28,13 @@ class Shape:
     domain_hi: tuple
     cell_size: float
     skin: float
-    rotation: bool = True
-    local_damping: bool = False
-    breakage: int = NO_BREAKAGE
-    grow: bool = False
-    workers: int = 0
-    law: int = LINEAR
-    memory: bool = False
+    rotation: bool
+    local_damping: bool
+    breakage: int
+    grow: bool
+    workers: int
+    law: int
+    memory: bool
 
     @classmethod
     def of(cls, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,

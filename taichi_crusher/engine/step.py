@@ -42,7 +42,7 @@ class Step:
     def step_phases(self, mode, tid, lo, hi, threaded: ti.template(), g):
         """One step (mode STEP), or PRIME / COMPLETE, for worker ``tid``'s slots
         [lo, hi); ``g``: barriers this worker has passed (returned updated)."""
-        dt = self.dt[None]
+        dt = self.state.dt[None]
         dt_inc = dt
         if mode == PRIME:
             dt_inc = 0.0
@@ -58,22 +58,22 @@ class Step:
         if ti.static(threaded):
             disp = 0.0
             for i in range(lo, self.upto(mode == STEP, hi)):
-                if self.status[None] == OK and self.p.active[i]:
+                if self.state.status[None] == OK and self.state.p.active[i]:
                     disp = ti.max(disp, self.move_ball(i, dt))
-            self.disp_part[tid] = disp
+            self.scratch.disp_part[tid] = disp
         else:
-            for t in range(self.n_workers):
-                self.disp_part[t] = 0.0
+            for t in range(self.shape.workers):
+                self.scratch.disp_part[t] = 0.0
             for i in range(lo, self.upto(mode == STEP, hi)):
-                if self.status[None] == OK and self.p.active[i]:
-                    ti.atomic_max(self.disp_part[0], self.move_ball(i, dt))
+                if self.state.status[None] == OK and self.state.p.active[i]:
+                    ti.atomic_max(self.scratch.disp_part[0], self.move_ball(i, dt))
         g = self.sync(g, threaded, True)
         # every worker takes the same decision from the same values (no barrier)
         rebuild, time = self.move_decision(mode)
         if tid == 0 and self.ok():
-            self.time[None] = time
+            self.state.time[None] = time
         # grid, count, fill: rebuild the neighbour list if flagged
-        new = 1 - self.parity[None]
+        new = 1 - self.state.parity[None]
         if tid == 0 and rebuild and self.ok():
             self.build_grid()
         g = self.sync(g, threaded, rebuild)
@@ -81,7 +81,7 @@ class Step:
             self.count_row(i, new, 1 - new)
         g = self.sync(g, threaded, rebuild)
         if tid == 0 and rebuild and self.ok():
-            self.sum_row_starts(new, self.n_alloc[None])
+            self.sum_row_starts(new, self.state.n_alloc[None])
         g = self.sync(g, threaded, rebuild)
         for i in range(lo, self.upto(rebuild and self.ok(), hi)):   # not past a pair overflow
             self.fill_row(i, new, 1 - new)
@@ -93,21 +93,21 @@ class Step:
         self.clear_wall_rows(tid, threaded, time)
         go = self.ok()
         for i in range(lo, hi):
-            if go and self.p.active[i]:
+            if go and self.state.p.active[i]:
                 self.wall_forces(i, dt_inc, time, threaded, tid)
-        g = self.sync(g, threaded, ti.static(self.grow))   # pairs read every contact radius
+        g = self.sync(g, threaded, ti.static(self.shape.grow))   # pairs read every contact radius
         # pairs
-        cur = self.parity[None]
+        cur = self.state.parity[None]
         go = self.ok()
         if ti.static(threaded):      # cross slots: a running cursor over the worker's rows
-            c = self.row_start[cur, lo]
+            c = self.state.row_start[cur, lo]
             for i in range(lo, hi):
-                if go and self.p.active[i]:
+                if go and self.state.p.active[i]:
                     c = self.pair_forces(i, dt_inc, cur, True, hi, c)
-            self.cross_end[tid] = c
+            self.scratch.cross_end[tid] = c
         else:
             for i in range(lo, hi):
-                if go and self.p.active[i]:
+                if go and self.state.p.active[i]:
                     self.pair_forces(i, dt_inc, cur, False, hi, 0)
         g = self.sync(g, threaded, True)
         # gather
@@ -116,7 +116,7 @@ class Step:
         # finish
         go = self.ok()
         for i in range(lo, hi):
-            if go and self.p.active[i]:
+            if go and self.state.p.active[i]:
                 self.finish_ball(i, kick)
         if tid == 0 and self.ok():        # reads the wall rows, complete since the pairs
             self.finish_once(kick)
@@ -133,7 +133,7 @@ class Step:
 
     @ti.func
     def ok(self):
-        return ti.atomic_or(self.status[None], 0) == OK
+        return ti.atomic_or(self.state.status[None], 0) == OK
 
     @ti.func
     def sync(self, g, threaded: ti.template(), needed):
@@ -147,63 +147,64 @@ class Step:
     @ti.func
     def clock(self, step):
         """Simulated time after ``step`` steps (the epoch's time plus whole steps of dt)."""
-        return self.epoch_time[None] + ti.cast(step - self.epoch_step[None], float) * self.dt[None]
+        return (self.state.epoch_time[None]
+                + ti.cast(step - self.state.epoch_step[None], float) * self.state.dt[None])
 
     @ti.func
     def kick(self, i, h):
         # plain read-modify-write (no atomics): ball i belongs to one thread
-        self.p.v[i] = self.p.v[i] + h * self.p.f[i] / self.p.mass[i]
-        if ti.static(self.rotation):
-            self.p.w[i] = self.p.w[i] + h * self.p.t[i] / self.p.inertia[i]
+        self.state.p.v[i] = self.state.p.v[i] + h * self.state.p.f[i] / self.state.p.mass[i]
+        if ti.static(self.shape.rotation):
+            self.state.p.w[i] = self.state.p.w[i] + h * self.state.p.t[i] / self.state.p.inertia[i]
 
     @ti.func
     def move_ball(self, i, dt):
         """Kick and drift active ball i over the step from the current time; check
         it (domain, speed bound, exit); returns its squared displacement since
         the last list build."""
-        time = self.time[None]
+        time = self.state.time[None]
         self.kick(i, 0.5 * dt)
-        self.p.x[i] = self.p.x[i] + dt * self.p.v[i]
-        x = self.p.x[i]
+        self.state.p.x[i] = self.state.p.x[i] + dt * self.state.p.v[i]
+        x = self.state.p.x[i]
         out = 0
         for d in ti.static(range(3)):
-            if not (x[d] >= self.domain_lo[d] and x[d] <= self.domain_hi[d]):
+            if not (x[d] >= self.shape.domain_lo[d] and x[d] <= self.shape.domain_hi[d]):
                 out = 1
         if out:
             code = OUT_OF_DOMAIN
             if ti.math.isnan(x).any() or ti.math.isinf(x).any():
                 code = NON_FINITE
-            self.status[None] = code
-            self.bad_ball[None] = i
-        elif self.p.v[i].norm_sqr() > self.max_speed2[None]:
-            if self.eject_unbreakable[None] and self.p.strength[i] == 0.0:
-                self.p.active[i] = 0
-                self.p.exit_time[i] = time + dt
-                ti.atomic_add(self.ejected[None], 1)
+            self.state.status[None] = code
+            self.state.bad_ball[None] = i
+        elif self.state.p.v[i].norm_sqr() > self.model.max_speed2[None]:
+            if self.model.eject_unbreakable[None] and self.state.p.strength[i] == 0.0:
+                self.state.p.active[i] = 0
+                self.state.p.exit_time[i] = time + dt
+                ti.atomic_add(self.state.ejected[None], 1)
             else:
-                self.status[None] = TOO_FAST
-                self.bad_ball[None] = i
-        elif x[2] < self.exit_z[None]:
-            if x[0] * x[0] + x[1] * x[1] < self.exit_r2[None]:
-                self.p.active[i] = 0
-                self.p.exit_time[i] = time + dt
-                ti.atomic_add(self.exited[None], 1)
+                self.state.status[None] = TOO_FAST
+                self.state.bad_ball[None] = i
+        elif x[2] < self.model.exit_z[None]:
+            if x[0] * x[0] + x[1] * x[1] < self.model.exit_r2[None]:
+                self.state.p.active[i] = 0
+                self.state.p.exit_time[i] = time + dt
+                ti.atomic_add(self.state.exited[None], 1)
             else:
-                self.status[None] = ESCAPED
-                self.bad_ball[None] = i
-        return (x - self.p.x_build[i]).norm_sqr()
+                self.state.status[None] = ESCAPED
+                self.state.bad_ball[None] = i
+        return (x - self.state.p.x_build[i]).norm_sqr()
 
     @ti.func
     def move_decision(self, mode):
         """(rebuild the list?, the time at the step's end): a rebuild when the host
         flagged one or some ball moved more than half the skin since the last build
         (PRIME, COMPLETE: always, at the current time)."""
-        rebuild = self.need_rebuild[None] == 1
-        time = self.time[None]
+        rebuild = self.state.need_rebuild[None] == 1
+        time = self.state.time[None]
         if mode == STEP:
-            time = self.clock(self.steps_done[None] + 1)
-            for t in range(self.n_workers):
-                if self.disp_part[t] > 0.25 * self.skin * self.skin:
+            time = self.clock(self.state.steps_done[None] + 1)
+            for t in range(self.shape.workers):
+                if self.scratch.disp_part[t] > 0.25 * self.shape.skin * self.shape.skin:
                     rebuild = True
         else:
             rebuild = True
@@ -222,57 +223,57 @@ class Step:
         else:
             if self.ok():
                 self.walls.cache_poses(time)
-                for t in range(self.n_workers):
+                for t in range(self.shape.workers):
                     for k in range(self.n_walls):
                         self.clear_wall_row(t, k)
 
     @ti.func
     def clear_wall_row(self, tid, k):
-        self.acc_force[tid, k] = ti.Vector([0.0, 0.0, 0.0])
-        self.acc_torque[tid, k] = ti.Vector([0.0, 0.0, 0.0])
-        self.acc_power[tid, k] = 0.0
+        self.scratch.acc_force[tid, k] = ti.Vector([0.0, 0.0, 0.0])
+        self.scratch.acc_torque[tid, k] = ti.Vector([0.0, 0.0, 0.0])
+        self.scratch.acc_power[tid, k] = 0.0
 
     @ti.func
     def gather_shares(self, tid, lo, hi):
         """Threaded: add the contact shares that earlier workers left in their cross
         slots for this worker's balls (a later worker's partners are never earlier)."""
-        cur = self.parity[None]
+        cur = self.state.parity[None]
         for t in range(tid):
             lo_t, _ = self.share(t)
-            for cc in range(self.row_start[cur, lo_t], self.cross_end[t]):
-                j = self.cross_j[cc]
+            for cc in range(self.state.row_start[cur, lo_t], self.scratch.cross_end[t]):
+                j = self.scratch.cross_j[cc]
                 if j >= lo and j < hi:
-                    self.apply_share(j, self.cross_fc[cc], self.cross_arm[cc], True)
+                    self.apply_share(j, self.scratch.cross_fc[cc], self.scratch.cross_arm[cc], True)
 
     # ------------------------------------------------------------ finish
     @ti.func
     def finish_ball(self, i, kick):
         """Local damping, the closing half kick (if ``kick``), the breakage test of ball i."""
-        if ti.static(self.local_damping):
-            a = self.alpha[None]
-            f = self.p.f[i]
-            v = self.p.v[i]
-            tq = self.p.t[i]
-            w = self.p.w[i]
+        if ti.static(self.shape.local_damping):
+            a = self.model.alpha[None]
+            f = self.state.p.f[i]
+            v = self.state.p.v[i]
+            tq = self.state.p.t[i]
+            w = self.state.p.w[i]
             for d in ti.static(range(3)):
                 f[d] -= a * ti.abs(f[d]) * ti.math.sign(v[d])
                 tq[d] -= a * ti.abs(tq[d]) * ti.math.sign(w[d])
-            self.p.f[i] = f
-            self.p.t[i] = tq
+            self.state.p.f[i] = f
+            self.state.p.t[i] = tq
         if kick:
-            self.kick(i, 0.5 * self.dt[None])
-        if ti.static(self.grow):
-            if kick and self.regrow[None] and self.p.shrink[i] > 0.0:
+            self.kick(i, 0.5 * self.state.dt[None])
+        if ti.static(self.shape.grow):
+            if kick and self.model.regrow[None] and self.state.p.shrink[i] > 0.0:
                 # regrow into half the smallest gap (a neighbour may grow into the
                 # other half): no new overlap, so no energy is injected
-                r = self.p.radius[i]
-                rc = ti.min(r, self.rc[i] + 0.5 * ti.max(self.gap[i], 0.0))
-                self.p.shrink[i] = ti.max(1.0 - rc / r, 0.0)
-        if ti.static(self.breakage):
-            if self.check_breakage[None] and self.p.strength[i] > 0.0:
+                r = self.state.p.radius[i]
+                rc = ti.min(r, self.scratch.rc[i] + 0.5 * ti.max(self.scratch.gap[i], 0.0))
+                self.state.p.shrink[i] = ti.max(1.0 - rc / r, 0.0)
+        if ti.static(self.shape.breakage):
+            if self.model.check_breakage[None] and self.state.p.strength[i] > 0.0:
                 if self.reaches_strength(i):
-                    slot = ti.atomic_add(self.broken_count[None], 1)
-                    self.broken[slot] = i
+                    slot = ti.atomic_add(self.state.broken_count[None], 1)
+                    self.state.broken[slot] = i
 
     @ti.func
     def finish_once(self, kick):
@@ -283,15 +284,15 @@ class Step:
         the wall's velocity at the step's end; power x dt is the work over that
         step (a rectangle rule: exact for a wall at constant force), so the sum
         over steps is the wall's work, not a sample of its instantaneous power."""
-        dt = self.dt[None]
+        dt = self.state.dt[None]
         for k in range(self.n_walls):
             force = ti.Vector([0.0, 0.0, 0.0])
             torque = ti.Vector([0.0, 0.0, 0.0])
             power = 0.0
-            for t in range(self.n_workers):
-                force += self.acc_force[t, k]
-                torque += self.acc_torque[t, k]
-                power += self.acc_power[t, k]
+            for t in range(self.shape.workers):
+                force += self.scratch.acc_force[t, k]
+                torque += self.scratch.acc_torque[t, k]
+                power += self.scratch.acc_power[t, k]
             self.walls.force[k] = force
             self.walls.torque[k] = torque
             self.walls.power[k] = power
@@ -299,4 +300,4 @@ class Step:
                 self.walls.work[k] += power * dt
                 self.walls.impulse[k] += torque * dt
         if kick:
-            self.steps_done[None] += 1
+            self.state.steps_done[None] += 1

@@ -11,10 +11,10 @@
              cross slots and barrier)
 
 The three are the rules the host follows: a checkpoint saves Model and State (and the
-walls), a grown engine takes over Model and State, reset() sets both to a new scene's
-start; Scratch is never saved or copied. The kernels reach them as self.model,
-self.state and self.scratch (Taichi resolves the attributes when it compiles), and the
-step's phases (step.py) say what they read and write.
+walls), a grown engine takes over the Model and State's balls, lists, clock and counters,
+reset() sets both to a new scene's start; Scratch is never saved, copied or reset. The
+kernels reach them as self.model, self.state and self.scratch (Taichi resolves the
+attributes when it compiles); step.py's table says what each phase reads and writes.
 """
 import numpy as np
 import taichi as ti

@@ -22,6 +22,13 @@ Velocity Verlet (Allen & Tildesley 1987, as in most DEM codes), as the phases of
                                                   workers' rows; step count; wall
                                                   work and impulse
 
+Every phase reads the Model's constants (fields.py) and the Shape's switches; move
+advances the State's balls and clock; grid writes the Scratch's cells, count and fill
+the State's spare list buffer (shear histories carried over); walls and pairs write the
+balls' forces, the contacts' histories and stress sums in the State and their shares in
+the Scratch (the workers' wall rows, cross slots); gather adds the cross slots to the
+balls; finish completes the balls and, from the wall rows, the walls' loads and work.
+
 A driver hands each worker a range of slots; the serial and parallel drivers
 have one worker (0) owning every slot. Between phases the threaded driver waits
 at a barrier where the next phase reads what other workers wrote (``sync``:

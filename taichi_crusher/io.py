@@ -37,6 +37,24 @@ def _atomic(path, write, binary=False):
         raise
 
 
+def write_through(path, write, suffix=""):
+    """Atomically write a file with a writer that takes a path (meshio, for one):
+    ``write(tmp)`` fills a temporary file of the folder (named with ``suffix``, for
+    writers that read the format from it), which then replaces ``path``."""
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=suffix, dir=folder)
+    os.close(fd)
+    try:
+        write(tmp)
+        make_readable(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
 def write_csv(df, path, **kw):
     """Write a pandas DataFrame as CSV atomically (no index)."""
     _atomic(path, lambda fh: df.to_csv(fh, index=False, **kw))

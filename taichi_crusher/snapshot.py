@@ -27,7 +27,6 @@ then keeps showing the last frame that has balls.
 """
 import math
 import os
-import tempfile
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -93,19 +92,9 @@ def wall_meshes(sim, around=AROUND):
 
 
 def _write_vtu(mesh, path):
-    """meshio VTU written to a temporary file in the folder, then moved into place."""
+    """meshio VTU written atomically (io.write_through)."""
     import meshio
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".vtu", dir=folder)
-    os.close(fd)
-    try:
-        meshio.write(tmp, mesh, file_format="vtu")
-        io.make_readable(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    io.write_through(path, lambda tmp: meshio.write(tmp, mesh, file_format="vtu"), ".vtu")
 
 
 class Snapshots:

@@ -24,3 +24,25 @@ def test_tables_get_the_umask_permissions_not_0600(tmp_path):
     assert mode("c.yaml") == 0o600
     assert pd.read_csv(tmp_path / "t.csv")["a"].tolist() == [1, 2]
     assert sorted(os.listdir(tmp_path)) == ["c.yaml", "r.md", "t.csv"]
+
+
+def test_a_writer_that_fails_leaves_the_old_file_and_no_temporary(tmp_path):
+    """io.write_through (meshio's path-taking writer): the new file replaces the old one
+    only when written whole; a writer that fails part way leaves the old file as it was
+    and no temporary file behind."""
+    target = tmp_path / "balls_000.vtu"
+    io.write_through(target, lambda tmp: open(tmp, "w").write("first"), ".vtu")
+    assert target.read_text() == "first"
+
+    def broken(tmp):
+        assert tmp.endswith(".vtu")          # writers that take the format from the name
+        open(tmp, "w").write("half")
+        raise OSError("disk full")
+    try:
+        io.write_through(target, broken, ".vtu")
+    except OSError:
+        pass
+    else:
+        raise AssertionError("the writer's error was swallowed")
+    assert target.read_text() == "first"
+    assert os.listdir(tmp_path) == ["balls_000.vtu"]

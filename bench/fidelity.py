@@ -49,6 +49,8 @@ PRESETS = {
     "paper_freeze": {"breakage.relaxation": "freeze", "breakage.max_events": 5000},
     # the strength findings again with fragments at full size from birth (issue 30 item 4)
     "paper_memory": {"breakage.relaxation": "memory"},
+    # the rock's own elasticity: Hertz-Mindlin at the same E (issue 29 item 7)
+    "paper_hertz": {"contact.model": "hertz_mindlin"},
     "fast": {"material.youngs_modulus_gpa": 5, "numerics.dt_safety": 0.5},
     "E70_dt05": {"numerics.dt_safety": 0.5},
     "E10_dt05": {"material.youngs_modulus_gpa": 10, "numerics.dt_safety": 0.5},
@@ -403,6 +405,14 @@ def package_note(runs_commit):
                "**taichi_crusher/ differs between the two commits: rerun the cases.**"))
 
 
+def reference_cases(effects_csv, names):
+    """The paper's-fidelity cases (preset 'paper') of the findings in names from the
+    cases.csv beside another folder's effects.csv: its effects, levels and CPU times then
+    stand beside this folder's presets as if they had run here."""
+    ref = pd.read_csv(os.path.join(os.path.dirname(effects_csv), "cases.csv"))
+    return ref[(ref["preset"] == "paper") & ref["finding"].isin(names)]
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--out", required=True)
@@ -419,8 +429,9 @@ def main():
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--compare-only", action="store_true")
     p.add_argument("--reference", default=None, metavar="EFFECTS.csv",
-                   help="another folder's effects.csv whose 'paper' rows (the paper's fidelity) "
-                        "join this one's for the comparisons, for the findings run here")
+                   help="another folder's effects.csv: the 'paper' rows (the paper's fidelity) "
+                        "of the cases.csv beside it join this one's cases for the comparisons, "
+                        "for the findings run here")
     p.add_argument("--runs-commit", default=None,
                    help="with --compare-only: the commit whose package ran the cases (the "
                         "README checks that taichi_crusher/ is the same at this commit)")
@@ -440,11 +451,10 @@ def main():
         return
     table = pd.concat([cases(args.out, pr, f, w, args.finest_mm) for pr, f, w in done],
                       ignore_index=True)
+    if args.reference and "paper" not in set(table["preset"]):
+        table = pd.concat([reference_cases(args.reference, set(table["finding"])), table],
+                          ignore_index=True)
     eff = effects(table)
-    if args.reference and "paper" not in set(eff["preset"]):
-        ref = pd.read_csv(args.reference)
-        ref = ref[(ref["preset"] == "paper") & ref["finding"].isin(set(eff["finding"]))]
-        eff = pd.concat([ref[eff.columns], eff], ignore_index=True)
     ver = verdicts(eff)
     judged, ranked = paper_verdicts(eff), rankings(eff)
     lev = levels(table)
@@ -478,8 +488,8 @@ def main():
     cols = ["preset", "finding", "change", "seeds", "failed"]
     for c in STATS:
         cols += [c, f"{c}_scatter"]
-    ref_note = (f" The rows of preset paper are {args.reference}'s (the paper's fidelity, "
-                f"run there)." if args.reference and "paper" not in args.presets else "")
+    ref_note = (f" The rows of preset paper are from the cases.csv beside {args.reference} "
+                f"(the paper's fidelity, run there)." if args.reference and "paper" not in args.presets else "")
     text = f"""# The paper's findings at its fidelity and with preset candidates
 
 Made by `python bench/fidelity.py --out {args.out} --presets {' '.join(args.presets)}

@@ -33,7 +33,7 @@ import numpy as np
 import pandas as pd
 
 from . import config as cfg
-from . import checkpoint, feed, loop, psd as stats, scene, steady
+from . import checkpoint, feed, ledger, loop, psd as stats, scene, steady
 from .progress import counted, run_bar
 from .simulation import SimulationError
 
@@ -283,7 +283,7 @@ class Choke(scene.Run):
                                                          ts["balls_in_machine"].to_numpy()[1:]))
                        / max(wall, 1e-300),
                        css_measured_mm=geo.css_measured * 1e3,
-                       oss_measured_mm=geo.oss_measured * 1e3)
+                       oss_measured_mm=geo.oss_measured * 1e3, **ledger.columns(sim))
         psd, _ = stats.product_statistics(win["diameter_mm"].to_numpy(), win["mass_kg"].to_numpy(),
                                           feeder.fed_d, feeder.fed_m, conf.output.sieves_mm)
         return scene.finish(conf, self.out_dir, dict(product=prod, window_product=win, psd=psd,

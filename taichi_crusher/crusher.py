@@ -35,7 +35,7 @@ import numpy as np
 import pandas as pd
 
 from . import config as cfg
-from . import choke, loop, psd as stats, scene, snapshot
+from . import choke, ledger, loop, psd as stats, scene, snapshot
 from .progress import counted, run_bar
 from .scene import finish, retained_table
 from .simulation import SimulationError
@@ -229,5 +229,6 @@ class Batch(scene.Run):
             freeze_wall_share=breaker.freeze_wall_s / max(wall, 1e-300) if breaker else 0.0,
             final_balls=len(retained),
             steps=sim.steps, dt_s=sim.dt, wall_time_s=wall, cpu_time_s=self.clock.cpu(),
-            css_measured_mm=geo.css_measured * 1e3, oss_measured_mm=geo.oss_measured * 1e3)
+            css_measured_mm=geo.css_measured * 1e3, oss_measured_mm=geo.oss_measured * 1e3,
+            **ledger.columns(sim))
         return dict(product=prod, psd=psd, timeseries=ts, retained=retained), summary

@@ -89,7 +89,7 @@ def build(conf: cfg.CrusherConfig):
         material=conf.material.model(), contact=c.to_contact(), dt=n.dt, dt_safety=n.dt_safety,
         skin_ratio=n.skin_ratio, kernel_mode=n.kernel_mode,
         capacity=conf.feed.n if fixed_count else max(8 * conf.feed.n, 4096),
-        **bc.engine_switches())
+        ledger=conf.output.energy_ledger, **bc.engine_switches())
     breaker = bc.breaker()
     if place_feed:
         strength = breaker.strengths(d) if breaker else None

@@ -18,7 +18,7 @@ import time as wallclock
 
 import numpy as np
 
-from . import runtime
+from . import ledger as energy_ledger, runtime
 from .contact import (HERTZ_BETA_SCALE, HERTZ_MINDLIN, Contact, Material,  # noqa: F401
                       rayleigh_time)
 from . import engine as engine_pool
@@ -33,14 +33,14 @@ class Simulation:
     walls: wall specs (see :mod:`taichi_crusher.walls`);
     max_radius: largest radius the scene will hold (sets the grid cell);
     dt: time step (s) or None for dt_safety * the critical step;
-    kernel_mode: 'auto', 'serial' or 'parallel'.
+    kernel_mode: 'auto', 'serial' or 'parallel'; ledger: an energy ledger (ledger.py).
     """
 
     def __init__(self, domain, walls=(), max_radius=0.014, material=Material(), contact=Contact(),
                  gravity=(0.0, 0.0, -9.81), dt=None, dt_safety=0.2, skin_ratio=0.2,
                  kernel_mode="auto", rotation=True, capacity=256, pair_capacity=None,
                  chunk_steps=2000, breakage=engine_pool.NO_BREAKAGE, local_damping=False,
-                 grow=False, memory=False):
+                 grow=False, memory=False, ledger=False):
         if not runtime.active():
             runtime.init()
         if kernel_mode not in KERNEL_MODES:
@@ -66,7 +66,7 @@ class Simulation:
         shape = engine_pool.Shape.of(
             capacity, pair_capacity or 8 * capacity, walls, lo, hi, 2.0 * max_radius + skin, skin,
             rotation, local_damping or contact.local_damping > 0, breakage, grow, law=contact.law,
-            memory=memory)
+            memory=memory, ledger=ledger)
         self.engine = engine_pool.acquire(self, shape, walls)
         e = self.engine
         e.model.gravity[None] = list(map(float, gravity))
@@ -128,6 +128,8 @@ class Simulation:
                 raise ValueError(f"add_balls: {name!r} is not an extra particle column")
             new[name] = np.asarray(values).reshape((k,) + old[name].shape[1:])
         self._next_ident += k
+        if replace is None:
+            energy_ledger.brought_in(self, new)
         merged = appended(old, new)
         total = len(merged["x"])
         if total > self.engine.shape.capacity:
@@ -460,10 +462,8 @@ class Simulation:
             if self.requested_dt is None:
                 self._set_dt()      # the contacts have changed: so may the limit
             slots = self.engine.take_broken()
-            if len(slots) and on_breakage is not None:
-                on_breakage(self, slots)
-                if not self._primed:
-                    self.prime()
+            if len(slots) and on_breakage is not None:   # (and a prime; ledger.py counts it)
+                energy_ledger.replace(self, on_breakage, slots)
 
     def _grow(self, capacity=None, pair_capacity=None):
         e = old = self.engine

@@ -214,6 +214,10 @@ class CrusherOutputConfig:
         600.0, "s", lo=0, lo_open=True, hi=604_800, why=WHY_WALL,
         doc="a checkpoint every this much wall-clock time, taken at the next time-series "
             "row; null: none by the wall clock (a finished run deletes its checkpoints)")
+    energy_ledger: bool = spec(
+        False, doc="integrate where the walls' work goes (the dashpots, sliding friction, "
+                   "breakages, the exit: summary.csv's energy_*_j columns, docs/engine.md); "
+                   "compiled into the kernels only when true")
 
     def validate(self, where):
         if self.snapshot_every_s is not None and self.snapshot_every_s < self.every_s:

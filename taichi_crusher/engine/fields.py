@@ -78,6 +78,14 @@ class Model:
             getattr(self, name)[None] = value
 
 
+#: the energy ledger's totals (State, engines built with ``ledger``): what the contacts'
+#: dashpots, their sliding and the local damping dissipated, what breakages took out of
+#: the balls' kinetic and strain energy, what the balls carried out through the exit (or
+#: ejected: kinetic and gravity energy), and what the host's new balls brought in
+LEDGER = ("lost_dashpot", "lost_friction", "lost_local", "lost_breakage", "carried_out",
+          "brought_in")
+
+
 @ti.data_oriented
 class State:
     """What the step evolves, for an engine of this shape (shape.py)."""
@@ -124,6 +132,10 @@ class State:
         self.max_force = ti.field(float, nb)                 # largest contact force (N)
         self.broken_count = ti.field(ti.i32, ())
         self.broken = ti.field(ti.i32, nb)                   # slots that reached their strength
+        if shape.ledger:   # the energy ledger (J since the scene's start); made only when on
+            for name in LEDGER:
+                setattr(self, name, ti.field(float, ()))
+            self.CARRIED = State.CARRIED + LEDGER
 
     def start(self):
         """A new scene's start: every scalar 0 (no balls, no steps, time 0, status OK), a
@@ -164,3 +176,5 @@ class Scratch:
         self.cross_j = ti.field(ti.i32, ncross)
         self.cross_fc = ti.Vector.field(3, float, ncross)
         self.cross_arm = ti.Vector.field(3, float, ncross)
+        if shape.ledger:   # each worker's row of a step's dashpot, friction, local losses (J)
+            self.acc_loss = ti.field(float, (nw, 3))

@@ -64,6 +64,12 @@ class Forces:
                                                dashpot(self.model.beta_n[None], m, kn),
                                                dashpot(self.model.beta_s[None], m, ks),
                                                self.walls.mu[k], self.state.wall_fs[i, k], dt_inc)
+                    if ti.static(self.shape.ledger):
+                        self.add_losses(tid, threaded, nrm, vwall - vball, ks,
+                                        dashpot(self.model.beta_n[None], m, kn),
+                                        dashpot(self.model.beta_s[None], m, ks),
+                                        self.walls.mu[k] * kn * delta, self.state.wall_fs[i, k],
+                                        slide, dt_inc)
                     self.state.wall_fs[i, k] = fs
                     f += fc
                     tq += (xc - xi).cross(fc)
@@ -89,6 +95,36 @@ class Forces:
         if ti.static(self.shape.breakage):
             self.state.stress_sum[i] = stress
             self.state.max_force[i] = fmax
+
+    @ti.func
+    def add_losses(self, tid, threaded: ti.template(), n, vrel, ks, cn, cs, cap, fs_old, slide,
+                   dt_inc):
+        """The energy ledger's share of one contact of linear_law over the step (its
+        arguments; cap: mu x the normal spring force): the dashpots' cn vn^2 + cs |vt|^2
+        times dt_inc (the shear dashpot only while the contact sticks) and, while it
+        slides, the work of friction, cap x the slip (|trial| - cap) / ks, the trial
+        shear force being what the spring would hold without the cap (as Yade counts
+        its plastic dissipation). Into worker tid's row of the losses (the step's end
+        adds the rows to the ledger)."""
+        vn = vrel.dot(n)
+        vt = vrel - vn * n
+        dash = cn * vn * vn * dt_inc
+        friction = 0.0
+        if slide:
+            trial = fs_old - fs_old.dot(n) * n
+            size = trial.norm()
+            if size > 0.0:
+                trial *= fs_old.norm() / size
+            trial += ks * dt_inc * vt
+            friction = cap * (trial.norm() - cap) / ks
+        else:
+            dash += cs * vt.norm_sqr() * dt_inc
+        if ti.static(threaded):   # plain stores: only worker tid writes its row
+            self.scratch.acc_loss[tid, 0] = self.scratch.acc_loss[tid, 0] + dash
+            self.scratch.acc_loss[tid, 1] = self.scratch.acc_loss[tid, 1] + friction
+        else:
+            self.scratch.acc_loss[tid, 0] += dash
+            self.scratch.acc_loss[tid, 1] += friction
 
     @ti.func
     def remembered(self, d0, delta, born):
@@ -129,10 +165,10 @@ class Forces:
         return r
 
     @ti.func
-    def pair_forces(self, i, dt_inc, cur, threaded: ti.template(), hi, c):
+    def pair_forces(self, i, dt_inc, cur, threaded: ti.template(), tid, hi, c):
         """Contacts of the pairs (i, j > i) in row i of list buffer ``cur``: adds to both balls.
 
-        threaded: row i belongs to a worker that owns balls up to ``hi`` (excl.);
+        threaded: row i belongs to worker ``tid``, which owns balls up to ``hi`` (excl.);
         a partner j >= hi belongs to a later worker, so its share (force on i,
         lever arm from j) goes to cross slot c, c + 1, ... for its owner to
         gather. Returns the next free cross slot.
@@ -182,6 +218,12 @@ class Forces:
                                            dashpot(self.model.beta_n[None], mc, kn),
                                            dashpot(self.model.beta_s[None], mc, ks),
                                            self.model.mu[None], self.state.nb_fs[cur, kk], dt_inc)
+                if ti.static(self.shape.ledger):
+                    self.add_losses(tid, threaded, nrm, vj - vi, ks,
+                                    dashpot(self.model.beta_n[None], mc, kn),
+                                    dashpot(self.model.beta_s[None], mc, ks),
+                                    self.model.mu[None] * kn * delta, self.state.nb_fs[cur, kk],
+                                    slide, dt_inc)
                 fs_new = fs
                 fi += fc
                 ti_ += (xc - xi).cross(fc)

@@ -18,9 +18,10 @@ class Shape:
     local_damping, breakage, grow: structural switches compiled in or out (grow: scaled
     contact radii); workers: threaded workers, one per CPU thread of the runtime unless
     given; law: the contact law (contact.LINEAR or contact.HERTZ_MINDLIN); memory:
-    contacts remember the overlap they were born with (relaxation 'memory'). No field has
-    a default here (workers has none that is right for every machine): Shape.of fills
-    them in and normalises the types."""
+    contacts remember the overlap they were born with (relaxation 'memory'); ledger: the
+    energy ledger compiled in (fields.LEDGER: the contacts' losses, breakages, exits). No
+    field has a default here (workers has none that is right for every machine):
+    Shape.of fills them in and normalises the types."""
     capacity: int
     pair_capacity: int
     walls: tuple
@@ -35,15 +36,16 @@ class Shape:
     workers: int
     law: int
     memory: bool
+    ledger: bool
 
     @classmethod
     def of(cls, capacity, pair_capacity, walls, domain_lo, domain_hi, cell_size, skin,
            rotation=True, local_damping=False, breakage=NO_BREAKAGE, grow=False, workers=None,
-           law=LINEAR, memory=False):
+           law=LINEAR, memory=False, ledger=False):
         """The shape of a scene with these wall specs and settings (types normalised,
         workers None: the runtime's CPU threads)."""
         return cls(int(capacity), int(pair_capacity), WallSet.shape_of(walls),
                    tuple(map(float, domain_lo)), tuple(map(float, domain_hi)), float(cell_size),
                    float(skin), bool(rotation), bool(local_damping), int(breakage), bool(grow),
                    default_workers() if workers is None else int(workers), int(law),
-                   bool(memory))
+                   bool(memory), bool(ledger))

@@ -110,12 +110,12 @@ class Step:
             c = self.state.row_start[cur, lo]
             for i in range(lo, hi):
                 if go and self.state.p.active[i]:
-                    c = self.pair_forces(i, dt_inc, cur, True, hi, c)
+                    c = self.pair_forces(i, dt_inc, cur, True, tid, hi, c)
             self.scratch.cross_end[tid] = c
         else:
             for i in range(lo, hi):
                 if go and self.state.p.active[i]:
-                    self.pair_forces(i, dt_inc, cur, False, hi, 0)
+                    self.pair_forces(i, dt_inc, cur, False, tid, hi, 0)
         g = self.sync(g, threaded, True)
         # gather
         if ti.static(threaded):
@@ -185,6 +185,7 @@ class Step:
             self.state.bad_ball[None] = i
         elif self.state.p.v[i].norm_sqr() > self.model.max_speed2[None]:
             if self.model.eject_unbreakable[None] and self.state.p.strength[i] == 0.0:
+                self.carry_out(i)
                 self.state.p.active[i] = 0
                 self.state.p.exit_time[i] = time + dt
                 ti.atomic_add(self.state.ejected[None], 1)
@@ -193,6 +194,7 @@ class Step:
                 self.state.bad_ball[None] = i
         elif x[2] < self.model.exit_z[None]:
             if x[0] * x[0] + x[1] * x[1] < self.model.exit_r2[None]:
+                self.carry_out(i)
                 self.state.p.active[i] = 0
                 self.state.p.exit_time[i] = time + dt
                 ti.atomic_add(self.state.exited[None], 1)
@@ -200,6 +202,17 @@ class Step:
                 self.state.status[None] = ESCAPED
                 self.state.bad_ball[None] = i
         return (x - self.state.p.x_build[i]).norm_sqr()
+
+    @ti.func
+    def carry_out(self, i):
+        """The energy ledger: ball i leaves with its kinetic and gravity energy."""
+        if ti.static(self.shape.ledger):
+            m = self.state.p.mass[i]
+            e = 0.5 * m * self.state.p.v[i].norm_sqr() - m * self.model.gravity[None].dot(
+                self.state.p.x[i])
+            if ti.static(self.shape.rotation):
+                e += 0.5 * self.state.p.inertia[i] * self.state.p.w[i].norm_sqr()
+            ti.atomic_add(self.state.carried_out[None], e)
 
     @ti.func
     def move_decision(self, mode):
@@ -227,12 +240,18 @@ class Step:
             self.walls.cache_poses(time)
             for k in range(self.n_walls):
                 self.clear_wall_row(tid, k)
+            if ti.static(self.shape.ledger):
+                for c in ti.static(range(2)):
+                    self.scratch.acc_loss[tid, c] = 0.0
         else:
             if self.ok():
                 self.walls.cache_poses(time)
                 for t in range(self.shape.workers):
                     for k in range(self.n_walls):
                         self.clear_wall_row(t, k)
+                    if ti.static(self.shape.ledger):
+                        for c in ti.static(range(2)):
+                            self.scratch.acc_loss[t, c] = 0.0
 
     @ti.func
     def clear_wall_row(self, tid, k):
@@ -262,6 +281,12 @@ class Step:
             v = self.state.p.v[i]
             tq = self.state.p.t[i]
             w = self.state.p.w[i]
+            if ti.static(self.shape.ledger):   # the damping's work over the step
+                if kick:
+                    lost = 0.0
+                    for d in ti.static(range(3)):
+                        lost += ti.abs(f[d] * v[d]) + ti.abs(tq[d] * w[d])
+                    ti.atomic_add(self.state.lost_local[None], a * lost * self.state.dt[None])
             for d in ti.static(range(3)):
                 f[d] -= a * ti.abs(f[d]) * ti.math.sign(v[d])
                 tq[d] -= a * ti.abs(tq[d]) * ti.math.sign(w[d])
@@ -306,5 +331,10 @@ class Step:
             if kick:
                 self.walls.work[k] += power * dt
                 self.walls.impulse[k] += torque * dt
+        if ti.static(self.shape.ledger):
+            if kick:
+                for t in range(self.shape.workers):
+                    self.state.lost_dashpot[None] += self.scratch.acc_loss[t, 0]
+                    self.state.lost_friction[None] += self.scratch.acc_loss[t, 1]
         if kick:
             self.state.steps_done[None] += 1

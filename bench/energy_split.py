@@ -18,7 +18,7 @@ and, with --readme, its README.md.
 import argparse
 import os
 
-import pandas as pd
+from taichi_crusher import sweep
 
 from contact_law import table as law_table
 from throughput import machine
@@ -28,6 +28,17 @@ COLUMNS = (["wall_work_j", "released_j", "in_j"] + [f"{s}_j" for s in SINKS]
            + [f"{s}_share" for s in SINKS] + ["residual_share", "breakage_per_event_j",
                                               "specific_energy_kwh_t", "ratio_to_bond",
                                               "cpu_time_s"])
+
+
+def gather(folder, sweep_file):
+    """The sweep's summary.csv and psd.csv from the cases that have finished, when the
+    sweep was stopped before the rest (the sweep runner writes them only at its end)."""
+    sw = sweep.Sweep(sweep_file)
+    done = [c for c in sw.cases
+            if os.path.exists(os.path.join(folder, "cases", c["case"], "summary.csv"))]
+    print(f"{len(done)} of {len(sw.cases)} cases finished: the tables are theirs")
+    sw.cases = done
+    sweep.collect(sw, folder)
 
 
 def table(folder):
@@ -55,7 +66,11 @@ def main():
     p.add_argument("--by", default="contact.model", help="the sweep's axis to group by")
     p.add_argument("--sweep", default="configs/sweeps/energy_split.yaml",
                    help="the sweep file that made the folder (for the README)")
+    p.add_argument("--finished", action="store_true",
+                   help="a sweep stopped before its end: gather the finished cases first")
     a = p.parse_args()
+    if a.finished:
+        gather(a.folder, a.sweep)
     s = table(a.folder)
     stats = s.groupby(a.by)[COLUMNS].agg(["mean", "min", "max"])
     stats.insert(0, ("seeds", ""), s.groupby(a.by).size())
@@ -87,7 +102,7 @@ def write_readme(a, stats, cases):
 
 Made by `taichi-crusher sweep {a.sweep} --out {a.folder}` with the package at commit
 {a.commit or 'unknown'} on {machine()} ({cases.cpu_time_s.sum():.0f} s of CPU over
-{len(cases)} cases, serial), then `python bench/energy_split.py {a.folder} --readme`.
+{len(cases)} cases, serial), then `python bench/energy_split.py {a.folder} --readme{' --finished' if a.finished else ''}`{' (the sweep stopped before its end: the finished cases only)' if a.finished else ''}.
 
 The ledger (docs/engine.md, taichi_crusher/ledger.py) over the whole run, settling
 included: in_j = wall_work_j (the walls' work on the balls: the mantle's; the other walls

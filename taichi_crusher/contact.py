@@ -117,6 +117,24 @@ def linear_law(n, delta, vrel, kn, ks, cn, cs, mu, fs_old, dt_inc):
 
 
 @ti.func
+def friction_work(n, vt, ks, cap, fs_old, dt_inc):
+    """Work (J) friction does over a step in which linear_law's contact slides: cap x
+    the slip (|trial| - cap) / ks, the trial shear force being what the spring would
+    hold without the Coulomb cap (fs_old turned into the tangent plane, plus ks dt vt;
+    Yade counts its plastic dissipation so). 0 where ks = 0 (Hertz at an overlap that
+    rounds to 0: cap = 0 too, no force, no work)."""
+    work = 0.0
+    if ks > 0.0:
+        trial = fs_old - fs_old.dot(n) * n
+        size = trial.norm()
+        if size > 0.0:
+            trial *= fs_old.norm() / size
+        trial += ks * dt_inc * vt
+        work = cap * (trial.norm() - cap) / ks
+    return work
+
+
+@ti.func
 def hertz_stiffness(estar, gstar, rstar, delta):
     """Tangent stiffnesses (S_n, k_t) = (2 E* a, 8 G* a), a = sqrt(R* delta) (N/m)."""
     a = ti.sqrt(rstar * ti.max(delta, 0.0))

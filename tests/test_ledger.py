@@ -24,6 +24,32 @@ NO_GRAVITY = (0.0, 0.0, 0.0)
 LAWS = ["linear", "hertz_mindlin"]
 
 
+def friction_work(ks, cap, fs_old, vt, dt):
+    """contact.friction_work in a kernel (normal +z)."""
+    import taichi as ti
+    from taichi_crusher import contact, runtime
+    if not runtime.active():
+        runtime.init()
+
+    @ti.kernel
+    def work(ks: float, cap: float, fs: ti.types.vector(3, float),
+             vt: ti.types.vector(3, float), dt: float) -> float:
+        return contact.friction_work(ti.Vector([0.0, 0.0, 1.0]), vt, ks, cap, fs, dt)
+    return work(ks, cap, fs_old, vt, dt)
+
+
+def test_friction_work_is_cap_times_slip_and_nothing_at_a_zero_overlap():
+    """A sliding step's work: cap x (|trial| - cap) / ks; a Hertz pair whose overlap
+    rounds to 0 (ks = 0, cap = 0, a shear force left from the step before) does none
+    (the ledger once read 0 / 0 there and turned NaN for the rest of a run)."""
+    ks, cap, dt = 2e6, 3.0, 1e-6
+    fs, vt = [4.0, 0.0, 0.0], [1.0, 0.0, 0.0]
+    trial = 4.0 + ks * dt * 1.0
+    assert friction_work(ks, cap, fs, vt, dt) == pytest.approx(cap * (trial - cap) / ks,
+                                                               rel=1e-12)
+    assert friction_work(0.0, 0.0, [2e-18, 0.0, 0.0], vt, dt) == 0.0
+
+
 def kinetic(sim):
     e = sim.energy()
     return e["kinetic"] + e["rotational"]

@@ -11,7 +11,7 @@ one it was born with (Forces.remembered).
 """
 import taichi as ti
 
-from ..contact import LINEAR, dashpot, hertz_secant, linear_law, series
+from ..contact import LINEAR, dashpot, friction_work, hertz_secant, linear_law, series
 from .status import FORCE_CRITERION, Q_CRITERION, Q_OVER_SIGMA
 
 
@@ -102,21 +102,14 @@ class Forces:
         """The energy ledger's share of one contact of linear_law over the step (its
         arguments; cap: mu x the normal spring force): the dashpots' cn vn^2 + cs |vt|^2
         times dt_inc (the shear dashpot only while the contact sticks) and, while it
-        slides, the work of friction, cap x the slip (|trial| - cap) / ks, the trial
-        shear force being what the spring would hold without the cap (as Yade counts
-        its plastic dissipation). Into worker tid's row of the losses (the step's end
-        adds the rows to the ledger)."""
+        slides, the work of friction (contact.friction_work). Into worker tid's row of
+        the losses (the step's end adds the rows to the ledger)."""
         vn = vrel.dot(n)
         vt = vrel - vn * n
         dash = cn * vn * vn * dt_inc
         friction = 0.0
         if slide:
-            trial = fs_old - fs_old.dot(n) * n
-            size = trial.norm()
-            if size > 0.0:
-                trial *= fs_old.norm() / size
-            trial += ks * dt_inc * vt
-            friction = cap * (trial.norm() - cap) / ks
+            friction = friction_work(n, vt, ks, cap, fs_old, dt_inc)
         else:
             dash += cs * vt.norm_sqr() * dt_inc
         if ti.static(threaded):   # plain stores: only worker tid writes its row

@@ -1,5 +1,5 @@
 """The energy ledger of a scene whose engine is built with ``ledger`` (Simulation(ledger=
-True), ``output.energy_ledger``): where the walls' work goes.
+True), ``output.energy_ledger``; Simulation.ledger()): where the walls' work goes.
 
     brought_in + wall_work = mechanical + lost_dashpot + lost_friction + lost_local
                              + lost_breakage + carried_out + residual
@@ -28,37 +28,40 @@ def energy_of(balls, gravity):
                         - m * (balls["x"] @ np.asarray(gravity, float))))
 
 
-def balance(sim):
-    """{term: J} of the ledger above for ``sim`` now; None unless its engine has one."""
-    e = sim.engine
-    if not e.shape.ledger:
-        return None
-    out = {name: float(getattr(e.state, name)[None]) for name in LEDGER}
-    out["wall_work"] = float(np.sum(e.walls.work.to_numpy()))
-    out["mechanical"] = sim.energy()["total"]
-    out["residual"] = (out["brought_in"] + out["wall_work"] - out["mechanical"]
-                       - out["carried_out"] - sum(out[n] for n in LEDGER if n.startswith("lost_")))
-    return out
+class Ledger:
+    """Simulation's energy ledger (a mixin: Simulation(ledger=True) compiles it in)."""
 
+    def ledger(self):
+        """{term: J} of the ledger above now; None unless the engine has one."""
+        e = self.engine
+        if not e.shape.ledger:
+            return None
+        out = {name: float(getattr(e.state, name)[None]) for name in LEDGER}
+        out["wall_work"] = float(np.sum(e.walls.work.to_numpy()))
+        out["mechanical"] = self.energy()["total"]
+        out["residual"] = (out["brought_in"] + out["wall_work"] - out["mechanical"]
+                           - out["carried_out"]
+                           - sum(out[n] for n in LEDGER if n.startswith("lost_")))
+        return out
 
-def brought_in(sim, balls):
-    """Count the energy of new balls the host adds (not fragments: breakage counts those)."""
-    if sim.engine.shape.ledger:
-        sim.engine.state.brought_in[None] += energy_of(balls, sim.engine.model.gravity[None])
+    def _bring_in(self, balls):
+        """Count the energy of new balls the host adds (not fragments: breakage counts
+        those)."""
+        if self.engine.shape.ledger:
+            self.engine.state.brought_in[None] += energy_of(balls, self.engine.model.gravity[None])
 
-
-def replace(sim, on_breakage, slots):
-    """Run a breakage pass (``on_breakage(sim, slots)``, then a prime if it left the
-    forces stale), counting what it took from the balls as lost_breakage."""
-    before = balance(sim)
-    on_breakage(sim, slots)
-    if not sim._primed:
-        sim.prime()
-    if before is not None:
-        sim.engine.state.lost_breakage[None] += balance(sim)["residual"] - before["residual"]
+    def _replace(self, on_breakage, slots):
+        """Run a breakage pass (``on_breakage(self, slots)``, then a prime if it left the
+        forces stale), counting what it took from the balls as lost_breakage."""
+        before = self.ledger()
+        on_breakage(self, slots)
+        if not self._primed:
+            self.prime()
+        if before is not None:
+            self.engine.state.lost_breakage[None] += self.ledger()["residual"] - before["residual"]
 
 
 def columns(sim):
     """The summary.csv columns of the ledger (energy_<term>_j; none without one)."""
-    terms = balance(sim)
+    terms = sim.ledger()
     return {} if terms is None else {f"energy_{k}_j": v for k, v in terms.items()}

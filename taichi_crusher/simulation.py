@@ -18,7 +18,8 @@ import time as wallclock
 
 import numpy as np
 
-from . import ledger as energy_ledger, runtime
+from . import runtime
+from .ledger import Ledger
 from .contact import (HERTZ_BETA_SCALE, HERTZ_MINDLIN, Contact, Material,  # noqa: F401
                       rayleigh_time)
 from . import engine as engine_pool
@@ -26,7 +27,7 @@ from .state import appended, ball_columns
 from .engine import (KERNEL_MODES, OK, PAIR_OVERFLOW, SERIAL_BELOW, THREADS_FROM,  # noqa: F401
                      SimulationError)  # (Material, Contact, SimulationError: public here)
 
-class Simulation:
+class Simulation(Ledger):
     """A DEM scene: balls in a domain box bounded by walls.
 
     domain: (lo, hi) corners (m) the ball centres must stay inside;
@@ -129,7 +130,7 @@ class Simulation:
             new[name] = np.asarray(values).reshape((k,) + old[name].shape[1:])
         self._next_ident += k
         if replace is None:
-            energy_ledger.brought_in(self, new)
+            self._bring_in(new)
         merged = appended(old, new)
         total = len(merged["x"])
         if total > self.engine.shape.capacity:
@@ -463,7 +464,7 @@ class Simulation:
                 self._set_dt()      # the contacts have changed: so may the limit
             slots = self.engine.take_broken()
             if len(slots) and on_breakage is not None:   # (and a prime; ledger.py counts it)
-                energy_ledger.replace(self, on_breakage, slots)
+                self._replace(on_breakage, slots)
 
     def _grow(self, capacity=None, pair_capacity=None):
         e = old = self.engine

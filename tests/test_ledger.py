@@ -69,7 +69,7 @@ def test_the_dashpots_take_what_a_head_on_impact_loses(model):
     sim.run(duration=2e-4)
     b = sim.balls()
     assert b["v"][0, 0] < 0 < b["v"][1, 0] and b["x"][1, 0] - b["x"][0, 0] > 2 * R   # parted
-    t = ledger.balance(sim)
+    t = sim.ledger()
     assert t["brought_in"] == pytest.approx(e0, rel=1e-12)
     assert t["lost_dashpot"] == pytest.approx(e0 - kinetic(sim), rel=3e-3)
     assert t["lost_friction"] == t["lost_local"] == t["lost_breakage"] == 0.0
@@ -91,9 +91,9 @@ def test_a_ball_sliding_down_an_incline_loses_mu_m_g_cos_theta_per_metre(model):
     m = RHO * 4 / 3 * math.pi * R ** 3
     sim.add_balls([[0, 0, R - m * g * math.cos(th) / (4 * R * E)]], R)   # at rest on it
     sim.run(duration=0.02)                       # the contact settles, the ball slides
-    b0, before = sim.balls(), ledger.balance(sim)
+    b0, before = sim.balls(), sim.ledger()
     sim.run(duration=0.1)
-    b1, after = sim.balls(), ledger.balance(sim)
+    b1, after = sim.balls(), sim.ledger()
     x0, x1 = b0["x"][0, 0], b1["x"][0, 0]
     turned = 0.5 * (b0["w"][0, 1] + b1["w"][0, 1]) * 0.1        # the spin grows linearly
     friction = after["lost_friction"] - before["lost_friction"]
@@ -123,7 +123,7 @@ def test_an_oblique_impact_loses_to_dashpots_and_friction_what_the_sphere_loses(
         e0 = kinetic(sim)
         sim.run(duration=2e-4)
         assert sim.balls()["x"][0, 2] > CO_R
-        t = ledger.balance(sim)
+        t = sim.ledger()
         assert t["lost_dashpot"] > 0 and t["lost_friction"] > 0
         assert t["lost_dashpot"] + t["lost_friction"] == pytest.approx(e0 - kinetic(sim),
                                                                        rel=1e-2)
@@ -152,7 +152,7 @@ def test_a_breakage_between_platens_is_counted_once_and_the_ledger_closes():
         sim.run(steps=200, on_breakage=b)
     assert len(b.events) == 1
     sim.run(duration=5e-3, on_breakage=b)
-    t = ledger.balance(sim)
+    t = sim.ledger()
     strain = b.events[0]["parent_strain_j"]
     assert t["lost_breakage"] >= strain
     assert t["lost_breakage"] == pytest.approx(strain, rel=0.1)
@@ -165,7 +165,7 @@ def test_the_crushers_ledger_closes_and_a_run_without_one_has_no_columns(tmp_pat
     friction and exits, no breakage, 0.6 s: the mantle's work and the feed's energy are
     what the balls hold, what the dashpots and friction took and what left through the
     exit, to 2 % of the work (the rectangle rules over the step); the engine without a
-    ledger gives none (ledger.balance None, no summary column)."""
+    ledger gives none (Simulation.ledger() None, no summary column)."""
     conf = cfg.build(cfg.CrusherConfig, {
         "scene": "crusher", "feed": {"n": 200, "seed": 1},
         "material": {"youngs_modulus_gpa": 1.0}, "breakage": {"enabled": False},
@@ -175,7 +175,7 @@ def test_the_crushers_ledger_closes_and_a_run_without_one_has_no_columns(tmp_pat
     sim.delete_wall("wall2")
     sim.start_gyration("mantle", t_start=0.0)
     sim.run(duration=0.6)
-    t = ledger.balance(sim)
+    t = sim.ledger()
     assert t["wall_work"] > 1.0 and t["carried_out"] != 0.0
     assert t["lost_dashpot"] > 0.1 and t["lost_friction"] > 0.1
     assert abs(t["residual"]) < 2e-2 * t["wall_work"]
@@ -183,7 +183,7 @@ def test_the_crushers_ledger_closes_and_a_run_without_one_has_no_columns(tmp_pat
     assert cols["energy_residual_j"] == t["residual"] and len(cols) == len(t)
     plain, _, _, _ = scene.build(cfg.build(cfg.CrusherConfig, {
         "scene": "crusher", "feed": {"n": 20, "seed": 1}, "breakage": {"enabled": False}}))
-    assert ledger.balance(plain) is None and ledger.columns(plain) == {}
+    assert plain.ledger() is None and ledger.columns(plain) == {}
 
 
 def test_a_grown_engine_keeps_the_ledger_and_a_new_ball_brings_its_energy_in():
@@ -195,11 +195,11 @@ def test_a_grown_engine_keeps_the_ledger_and_a_new_ball_brings_its_energy_in():
                      contact=Contact(damping_ratio=0.11, friction=0.0))
     sim.add_balls([[-R - 5e-8, 0, 0], [R + 5e-8, 0, 0]], R, v=[[1.0, 0, 0], [-1.0, 0, 0]])
     sim.run(duration=1e-4)
-    before = ledger.balance(sim)
+    before = sim.ledger()
     assert before["lost_dashpot"] > 0
     sim.add_balls([[0, 0, 0.05]], R, v=[[0, 0, 2.0]])
     assert sim.engine.shape.capacity > 2
-    after = ledger.balance(sim)
+    after = sim.ledger()
     m = RHO * 4 / 3 * math.pi * R ** 3
     assert after["lost_dashpot"] == before["lost_dashpot"]
     assert after["brought_in"] - before["brought_in"] == pytest.approx(

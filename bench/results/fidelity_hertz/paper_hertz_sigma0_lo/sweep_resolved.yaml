@@ -1,0 +1,24 @@
+# sweep /tmp/wh/bench/results/fidelity_hertz/paper_hertz_sigma0_lo.sweep.yaml (base /tmp/wh/bench/results/fidelity_hertz/../../../configs/paper.yaml); rerun with taichi-crusher sweep --resume
+sweep:
+  base: ../../../configs/paper.yaml
+  mode: product
+  axes:
+    breakage.sigma0_ref_mpa:
+    - 10
+  seeds:
+  - 1
+  - 2
+  - 3
+  set:
+    numerics.kernel_mode: serial
+    contact.model: hertz_mindlin
+cases:
+- case: case_000
+  seed: 1
+  breakage.sigma0_ref_mpa: 10
+- case: case_001
+  seed: 2
+  breakage.sigma0_ref_mpa: 10
+- case: case_002
+  seed: 3
+  breakage.sigma0_ref_mpa: 10

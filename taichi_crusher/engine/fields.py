@@ -176,5 +176,5 @@ class Scratch:
         self.cross_j = ti.field(ti.i32, ncross)
         self.cross_fc = ti.Vector.field(3, float, ncross)
         self.cross_arm = ti.Vector.field(3, float, ncross)
-        if shape.ledger:   # each worker's row of a step's dashpot, friction, local losses (J)
-            self.acc_loss = ti.field(float, (nw, 3))
+        if shape.ledger:   # each worker's row of a step's dashpot and friction losses (J)
+            self.acc_loss = ti.field(float, (nw, 2))

@@ -40,6 +40,36 @@ def table(folder):
     return s
 
 
+def statistics(cases, by, columns):
+    """Per value of ``by``: seeds, and mean, min and max of each column (printed too)."""
+    stats = cases.groupby(by)[columns].agg(["mean", "min", "max"])
+    stats.insert(0, ("seeds", ""), cases.groupby(by).size())
+    for value, row in stats.iterrows():
+        print(f"\n{value} ({int(row[('seeds', '')])} seeds): mean [min, max]")
+        for c in columns:
+            print(f"  {c:24s} {row[(c, 'mean')]:.4g}  [{row[(c, 'min')]:.4g}, {row[(c, 'max')]:.4g}]")
+    return stats
+
+
+def flat(stats):
+    """statistics() with one level of column names (name_mean, name_min, ...), for CSV."""
+    out = stats.copy()
+    out.columns = [f"{c}_{k}" if k else c for c, k in out.columns]
+    return out
+
+
+def markdown(stats, columns, first="statistic"):
+    """statistics() as a Markdown table: a row per column, mean [min, max] per value."""
+    lines = [f"| {first} | " + " | ".join(f"{m} (mean [min, max], {int(r[('seeds', '')])} seeds)"
+                                         for m, r in stats.iterrows()) + " |",
+             "|---|" + "---|" * len(stats)]
+    for c in columns:
+        lines.append(f"| {c} | " + " | ".join(
+            f"{r[(c, 'mean')]:.4g} [{r[(c, 'min')]:.4g}, {r[(c, 'max')]:.4g}]"
+            for _, r in stats.iterrows()) + " |")
+    return "\n".join(lines)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("folder", help="sweep output folder (summary.csv, psd.csv)")
@@ -57,16 +87,8 @@ def main():
     done = s[s.stop_reason == "all feed exited"]
     if len(done) < len(s):
         print(f"{len(s) - len(done)} case(s) did not finish: {sorted(set(s.stop_reason))}")
-    stats = done.groupby(a.by)[COLUMNS].agg(["mean", "min", "max"])
-    stats.insert(0, ("seeds", ""), done.groupby(a.by).size())
-    pd.set_option("display.width", 200)
-    for model, row in stats.iterrows():
-        print(f"\n{model} ({int(row[('seeds', '')])} seeds): mean [min, max]")
-        for c in COLUMNS:
-            print(f"  {c:24s} {row[(c, 'mean')]:.4g}  [{row[(c, 'min')]:.4g}, {row[(c, 'max')]:.4g}]")
-    flat = stats.copy()
-    flat.columns = [f"{c}_{k}" if k else c for c, k in flat.columns]
-    flat.to_csv(a.out)
+    stats = statistics(done, a.by, COLUMNS)
+    flat(stats).to_csv(a.out)
     keep = ["case", a.by, "seed", "stop_reason", "F80_mm"] + COLUMNS
     s[keep].to_csv(os.path.splitext(a.out)[0] + "_cases.csv", index=False)
     print(f"wrote {a.out}")
@@ -80,13 +102,6 @@ ABOUT = """configs/paper.yaml (its full fidelity: E = 70 GPa, dt 0.2 of the crit
 
 def write_readme(folder, stats, cases, commit, sweep_file, by, about):
     from throughput import machine
-    lines = ["| statistic | " + " | ".join(f"{m} (mean [min, max], {int(r[('seeds', '')])} seeds)"
-                                         for m, r in stats.iterrows()) + " |",
-             "|---|" + "---|" * len(stats)]
-    for c in COLUMNS:
-        lines.append(f"| {c} | " + " | ".join(
-            f"{r[(c, 'mean')]:.4g} [{r[(c, 'min')]:.4g}, {r[(c, 'max')]:.4g}]"
-            for _, r in stats.iterrows()) + " |")
     text = f"""# {os.path.basename(os.path.normpath(folder))}: {by} side by side
 
 Made by `taichi-crusher sweep {sweep_file} --out {folder} --jobs 2`
@@ -96,7 +111,7 @@ of CPU over {len(cases)} cases), then `python bench/contact_law.py {folder} --re
 bond_kwh_t: Bond's law for the run's own F80 and P80, Wi = {WI:g} kWh/t (granite);
 ratio_to_bond: the mantle's kWh/t over it. dt_s: the last step of the run.
 
-{chr(10).join(lines)}
+{markdown(stats, COLUMNS)}
 
 contact_law.csv: these statistics; contact_law_cases.csv: one row per case; each case's
 tables in cases/.

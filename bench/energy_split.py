@@ -20,7 +20,7 @@ import os
 
 from taichi_crusher import sweep
 
-from contact_law import table as law_table
+from contact_law import flat, markdown, statistics, table as law_table
 from throughput import machine
 
 SINKS = ("dashpot", "friction", "local", "breakage")
@@ -72,17 +72,9 @@ def main():
     if a.finished:
         gather(a.folder, a.sweep)
     s = table(a.folder)
-    stats = s.groupby(a.by)[COLUMNS].agg(["mean", "min", "max"])
-    stats.insert(0, ("seeds", ""), s.groupby(a.by).size())
-    for law, row in stats.iterrows():
-        print(f"\n{law} ({int(row[('seeds', '')])} seeds): mean [min, max]")
-        for c in COLUMNS:
-            print(f"  {c:24s} {row[(c, 'mean')]:.4g}  [{row[(c, 'min')]:.4g}, "
-                  f"{row[(c, 'max')]:.4g}]")
-    flat = stats.copy()
-    flat.columns = [f"{c}_{k}" if k else c for c, k in flat.columns]
+    stats = statistics(s, a.by, COLUMNS)
     out = os.path.join(a.folder, "energy_split.csv")
-    flat.to_csv(out)
+    flat(stats).to_csv(out)
     s[["case", a.by, "seed", "stop_reason"] + COLUMNS].to_csv(
         os.path.join(a.folder, "energy_split_cases.csv"), index=False)
     print(f"wrote {out}")
@@ -91,13 +83,6 @@ def main():
 
 
 def write_readme(a, stats, cases):
-    lines = ["| term | " + " | ".join(f"{m} (mean [min, max], {int(r[('seeds', '')])} seeds)"
-                                    for m, r in stats.iterrows()) + " |",
-             "|---|" + "---|" * len(stats)]
-    for c in COLUMNS:
-        lines.append(f"| {c} | " + " | ".join(
-            f"{r[(c, 'mean')]:.4g} [{r[(c, 'min')]:.4g}, {r[(c, 'max')]:.4g}]"
-            for _, r in stats.iterrows()) + " |")
     text = f"""# {os.path.basename(os.path.normpath(a.folder))}: where the energy goes
 
 Made by `taichi-crusher sweep {a.sweep} --out {a.folder}` with the package at commit
@@ -115,7 +100,7 @@ step). specific_energy_kwh_t, ratio_to_bond: the mantle's kWh/t over the crushin
 and its ratio to Bond's law from the run's own F80 and P80 (Wi 15 kWh/t,
 bench/contact_law.py).
 
-{chr(10).join(lines)}
+{markdown(stats, COLUMNS, first="term")}
 
 energy_split.csv: these statistics; energy_split_cases.csv: one row per case; each case's
 tables in cases/.

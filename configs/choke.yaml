@@ -1,6 +1,6 @@
 # The paper's chamber (Table 1, CSS 15 mm, 300 rpm) run choke fed (docs/choke.md):
 # the feed bin kept filled 60 mm above the concave top with balls of 14-28 mm,
-# breakage with Table 4 strengths (triple split, expand relaxation), E = 5 GPa (the
+# breakage with Table 4 strengths (triple split, memory relaxation), E = 5 GPa (the
 # old fast preset; the batch sweeps' preset is configs/fast.yaml's E = 70 GPa, 4.5x
 # slower here, too slow for the 20 minutes a choke case may take) and dt 0.5 of the
 # critical step. Measured at 70 GPa (results/choke/stiffness_check.csv, docs/choke.md):
@@ -17,7 +17,7 @@ motion: {speed_rpm: 300}
 feed: {mode: choke, choke_level_mm: 60, d_min_mm: 14, d_max_mm: 28, seed: 1,
        top_up_every_s: 0.01}
 material: {density: 2650, youngs_modulus_gpa: 5.0}
-breakage: {enabled: true, split: triple, relaxation: expand}
+breakage: {enabled: true, split: triple, relaxation: memory}
 numerics: {dt_safety: 0.5}
 stop: {time_s: 12.0, stall_s: 1.0}
 steady: {batch_gyrations: 1, min_batches: 10, window_gyrations: 20}

@@ -13,7 +13,7 @@
 scene: crusher
 feed: {n: 200, d_min_mm: 14, d_max_mm: 28, seed: 1}
 material: {youngs_modulus_gpa: 70.0}
-breakage: {relaxation: expand, seed: 1}
+breakage: {relaxation: memory, seed: 1}
 numerics: {dt_safety: 0.5}
 settle: {max_time_s: 0.3}
 stop: {time_s: 5.0, stall_s: 0.5}

@@ -1,9 +1,9 @@
 # The paper's case at its own fidelity: Table 1 chamber (CSS 15 mm, 300 rpm),
 # 200 balls of 14-28 mm, Table 4 material and strengths (E = 70 GPa, triple split,
-# q criterion). Relaxation: 'expand' (fragments inscribed in their parent
-# without overlap, regrowing into free space: no knob, no energy injected;
-# docs/breakage.md says why it is the default); set breakage.relaxation: freeze
-# for the paper's own freeze state, or grow. Units as the key names say (mm,
+# q criterion). Relaxation: 'memory' (fragments at full size where the split
+# puts them, each contact they are born with pushing only beyond its birth overlap:
+# no knob, no energy injected; docs/breakage.md says why it is the default); set
+# breakage.relaxation: freeze for the paper's own freeze state, or expand or grow. Units as the key names say (mm,
 # deg, rpm, GPa, MPa).
 scene: crusher
 geometry:
@@ -28,7 +28,7 @@ breakage:
   size_exponent_b: -1.1
   weibull_modulus: 2.65
   d_min_mm: 4
-  relaxation: expand
+  relaxation: memory
   seed: 1
 numerics: {dt_safety: 0.2}
 settle: {max_time_s: 0.3}

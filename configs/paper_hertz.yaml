@@ -1,5 +1,5 @@
 # The paper's case (configs/paper.yaml: Table 1 chamber, CSS 15 mm, 300 rpm, 200 balls
-# of 14-28 mm, Table 4 strengths, triple split, expand relaxation, dt 0.2 of the
+# of 14-28 mm, Table 4 strengths, triple split, memory relaxation, dt 0.2 of the
 # critical step) with Hertz-Mindlin contacts in place of PFC's linear springs: the
 # rock's E = 70 GPa (Table 4) with nu = 0.25 for granite (range 0.2-0.3, Gercek 2007,
 # Int. J. Rock Mech. Min. Sci. 44:1-13), walls of steel (E 210 GPa, nu 0.3), the same
@@ -29,7 +29,7 @@ breakage:
   size_exponent_b: -1.1
   weibull_modulus: 2.65
   d_min_mm: 4
-  relaxation: expand
+  relaxation: memory
   seed: 1
 numerics: {dt_safety: 0.2}
 settle: {max_time_s: 0.3}

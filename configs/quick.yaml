@@ -1,6 +1,6 @@
 # Quick default case for the README's main command (under a minute on 2 cores):
 # the paper's chamber (Table 1, CSS 15 mm, 300 rpm) and feed (200 balls of
-# 14-28 mm) with breakage (Table 4 strengths, triple split, expand relaxation),
+# 14-28 mm) with breakage (Table 4 strengths, triple split, memory relaxation),
 # with the sweep preset of configs/fast.yaml: the paper's E = 70 GPa and dt = 0.5
 # of the critical step (2.5x less CPU time than configs/paper.yaml with every finding
 # and the fines kept: results/fidelity/). Units as the key names say (mm, deg, rpm, GPa).
@@ -10,7 +10,7 @@ geometry: {css_mm: 15}
 motion: {speed_rpm: 300}
 feed: {n: 200, d_min_mm: 14, d_max_mm: 28, seed: 1}
 material: {density: 2650, youngs_modulus_gpa: 70.0}
-breakage: {enabled: true, split: triple, relaxation: expand}
+breakage: {enabled: true, split: triple, relaxation: memory}
 numerics: {dt_safety: 0.5}
 settle: {max_time_s: 0.3}
 stop: {time_s: 3.0, stall_s: 0.5}

@@ -38,7 +38,7 @@ PLATEN_Q_FACTOR = 2.0 * math.sqrt(2.0) / math.pi      # q = 0.9003 F / d^2
 CRITERIA = {"q": Q_CRITERION, "contact_force": FORCE_CRITERION}
 
 
-def engine_switches(relaxation="expand", criterion="q", enabled=True):
+def engine_switches(relaxation="memory", criterion="q", enabled=True):
     """Simulation keyword arguments that compile in what a breakage model needs:
     its criterion, local damping (the freeze), scaled contact radii (expand,
     inscribed, grow) and contacts that remember their birth overlap (memory)."""
@@ -176,7 +176,7 @@ class Breaker:
     """
 
     def __init__(self, kind="triple", sigma0_ref=18.2e6, d0=0.028, b=-1.1, m=2.65, d_min=0.004,
-                 relaxation="expand", rng=None, freeze_max_cycles=5000,
+                 relaxation="memory", rng=None, freeze_max_cycles=5000,
                  grow_speed=0.5, freeze_energy_tolerance=1.0, max_events=None):
         if kind not in SPLITS:
             raise ValueError(f"breakage.split must be triple or equal, got {kind!r}")

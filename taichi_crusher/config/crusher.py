@@ -319,7 +319,7 @@ class BreakageConfig:
                                       "deterministic")
     d_min_mm: float = spec(4.0, "mm", lo=0, hi=2000, why=WHY_SIZE,
                            doc="comminution limit: smaller balls never break")
-    relaxation: str = spec("expand", choices=RELAXATIONS,
+    relaxation: str = spec("memory", choices=RELAXATIONS,
                            doc="how fragment overlaps are relaxed: fragments inscribed in "
                                "their parent without overlap (mass kept, contact sphere "
                                "smaller) that regrow into free space (expand) or stay "

@@ -1,7 +1,8 @@
 #!/bin/bash
 # The choke-fed capacity sweeps of issue 17 into results/choke/speed, results/choke/css
 # and results/choke/stiffness (configs/sweeps/choke_speed.yaml, choke_css.yaml,
-# choke_stiffness.yaml: the preset's E = 5 GPa checked at 70; resumable), then results/choke/README.md
+# choke_stiffness.yaml: the preset's E = 5 GPa checked at 70; choke_hertz.yaml: Hertz-Mindlin at
+# 70 GPa, issue 29; resumable), then results/choke/README.md
 # and choke.png (results/choke_report.py). Refuses uncommitted package or config changes.
 #   JOBS=2 bash results/run_choke.sh
 # Per-case wall and CPU times are in each sweep's summary.csv (settings_*.csv: means).
@@ -12,7 +13,7 @@ out=$here/results/choke
 mkdir -p "$out"
 commit=$(git -C "$here" rev-parse --short HEAD)
 : > "$out/run.md.new"
-for s in ${SWEEPS:-speed css stiffness}; do
+for s in ${SWEEPS:-speed css stiffness hertz}; do
   start=$(date +%s)
   "$py" -m taichi_crusher.cli sweep "$here/configs/sweeps/choke_$s.yaml" --out "$out/$s" \
       --jobs "$jobs" --quiet --resume > "$out/$s.log" 2>&1 || status=$?

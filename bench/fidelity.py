@@ -51,6 +51,9 @@ PRESETS = {
     "paper_memory": {"breakage.relaxation": "memory"},
     # the rock's own elasticity: Hertz-Mindlin at the same E (issue 29 item 7)
     "paper_hertz": {"contact.model": "hertz_mindlin"},
+    # Hertz-Mindlin at the sweep preset's step (dt 0.5 of the critical one): the cheapest
+    # candidate once fragments are at full size (issue 30 item 5's rerun)
+    "hertz_dt05": {"contact.model": "hertz_mindlin", "numerics.dt_safety": 0.5},
     "fast": {"material.youngs_modulus_gpa": 5, "numerics.dt_safety": 0.5},
     "E70_dt05": {"numerics.dt_safety": 0.5},
     "E10_dt05": {"material.youngs_modulus_gpa": 10, "numerics.dt_safety": 0.5},

@@ -3,8 +3,8 @@
 # q criterion). Relaxation: 'memory' (fragments at full size where the split
 # puts them, each contact they are born with pushing only beyond its birth overlap:
 # no knob, no energy injected; docs/breakage.md says why it is the default); set
-# breakage.relaxation: freeze for the paper's own freeze state, or expand or grow. Units as the key names say (mm,
-# deg, rpm, GPa, MPa).
+# breakage.relaxation: freeze for the paper's own freeze state, or expand or grow.
+# Units as the key names say (mm, deg, rpm, GPa, MPa).
 scene: crusher
 geometry:
   feed_opening_mm: 55

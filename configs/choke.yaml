@@ -9,8 +9,8 @@
 # mantle power and kWh/t are 6.8-10.7x the stiff rock's. The run stops
 # once the exit mass flow and the hold-up are steady and 20 more gyrations have been
 # measured (capacity, power, specific energy, hold-up, window PSD), or at 12 s.
-# Run time (measured with relaxation expand, the default then): 500 s serial on the 2-core Xeon VM, 800-900 s on the AMD EPYC one
-# (docs/choke.md, Cost).
+# Run time (measured with relaxation expand, the default then): 500 s serial on the
+# 2-core Xeon VM, 800-900 s on the AMD EPYC one (docs/choke.md, Cost).
 scene: crusher
 geometry: {css_mm: 15}
 motion: {speed_rpm: 300}

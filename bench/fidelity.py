@@ -47,7 +47,8 @@ STRENGTH = findings.STRENGTH
 PRESETS = {
     "paper": {},
     "paper_freeze": {"breakage.relaxation": "freeze", "breakage.max_events": 5000},
-    # the strength findings again with fragments at full size from birth (issue 30 item 4)
+    # the strength findings again with fragments at full size from birth (issue 30 item 4;
+    # the same cases as 'paper' since memory is the default, eeb2c58)
     "paper_memory": {"breakage.relaxation": "memory"},
     # the rock's own elasticity: Hertz-Mindlin at the same E (issue 29 item 7)
     "paper_hertz": {"contact.model": "hertz_mindlin"},

@@ -3,7 +3,7 @@
 # 14-28 mm) with breakage (Table 4 strengths, triple split, memory relaxation),
 # with the sweep preset of configs/fast.yaml: the paper's E = 70 GPa and dt = 0.5
 # of the critical step (2.5x less CPU time than configs/paper.yaml with every finding
-# and the fines kept: results/fidelity/). Units as the key names say (mm, deg, rpm, GPa).
+# and the fines kept: results/fidelity/, measured with expand, the default then). Units as the key names say (mm, deg, rpm, GPa).
 # ParaView snapshots every 0.05 s of simulated time (drop snapshot_every_s: none).
 scene: crusher
 geometry: {css_mm: 15}

@@ -2,8 +2,8 @@
 # The choke-fed capacity sweeps of issue 17 into results/choke/speed, results/choke/css
 # and results/choke/stiffness (configs/sweeps/choke_speed.yaml, choke_css.yaml,
 # choke_stiffness.yaml: the preset's E = 5 GPa checked at 70; choke_hertz.yaml: Hertz-Mindlin at
-# 70 GPa, issue 29; resumable), then results/choke/README.md
-# and choke.png (results/choke_report.py). Refuses uncommitted package or config changes.
+# 70 GPa, issue 29, whose summary.csv the report does not read yet; resumable), then
+# results/choke/README.md and choke.png (results/choke_report.py). Refuses uncommitted package or config changes.
 #   JOBS=2 bash results/run_choke.sh
 # Per-case wall and CPU times are in each sweep's summary.csv (settings_*.csv: means).
 set -e
@@ -13,12 +13,15 @@ out=$here/results/choke
 mkdir -p "$out"
 commit=$(git -C "$here" rev-parse --short HEAD)
 : > "$out/run.md.new"
+failed=0
 for s in ${SWEEPS:-speed css stiffness hertz}; do
   start=$(date +%s)
+  status=0
   "$py" -m taichi_crusher.cli sweep "$here/configs/sweeps/choke_$s.yaml" --out "$out/$s" \
       --jobs "$jobs" --quiet --resume > "$out/$s.log" 2>&1 || status=$?
+  [ "$status" != 0 ] && failed=$status
   end=$(date +%s)
-  echo "- \`taichi-crusher sweep configs/sweeps/choke_$s.yaml --out results/choke/$s --jobs $jobs --resume\`: commit $commit, $((end - start)) s wall for this call (exit status ${status:-0}), on $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)." >> "$out/run.md.new"
+  echo "- \`taichi-crusher sweep configs/sweeps/choke_$s.yaml --out results/choke/$s --jobs $jobs --resume\`: commit $commit, $((end - start)) s wall for this call (exit status $status), on $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)." >> "$out/run.md.new"
   rm -f "$out/$s.log"
 done
 # RUN_NOTE="how": for cases run before this call by other means (the same run_case of
@@ -26,3 +29,4 @@ done
 [ -n "$RUN_NOTE" ] && { echo; echo "$RUN_NOTE"; } >> "$out/run.md.new"
 mv "$out/run.md.new" "$out/run.md"
 "$py" "$here/results/choke_report.py" "$out" > /dev/null
+exit $failed

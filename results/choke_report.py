@@ -1,7 +1,8 @@
 """The choke-fed capacity sweeps (issue 17): figure and README from their tables.
 
 Reads DIR/speed/summary.csv and DIR/css/summary.csv (configs/sweeps/choke_speed.yaml
-and choke_css.yaml, made by results/run_choke.sh) and, for the comparison with the
+and choke_css.yaml, made by results/run_choke.sh), DIR/stiffness and DIR/hertz (the
+preset's case at the rock's E, linear and Hertz-Mindlin) and, for the comparison with the
 batch runs, results/speed/summary.csv. Writes DIR/choke.png (capacity and P80
 against speed and CSS: seed means, bars = seed range), DIR/settings.csv (one row
 per setting: mean, min and max over the seeds of each statistic, how many seeds
@@ -199,6 +200,16 @@ def stiffness_check(stiff, soft, axis="motion.speed_rpm", e_stiff=70.0, e_soft=5
     return table, lines
 
 
+def law_check(hertz, soft, axis="motion.speed_rpm"):
+    """The Hertz-Mindlin runs (configs/sweeps/choke_hertz.yaml: the rock's own E under
+    Hertz, one seed) against the choke preset's linear seeds at the same setting, by
+    stiffness_check's rule and table; its reading of the power (strain energy at failure
+    as strength^2 x volume / (2 E), the linear spring's) is left out. Returns (table,
+    lines)."""
+    table, lines = stiffness_check(hertz, soft, axis)
+    return table, [ln for ln in lines if not ln.startswith("- Where the power goes")]
+
+
 def repo_path(path):
     return os.path.relpath(path, os.path.dirname(HERE))
 
@@ -345,6 +356,19 @@ def main():
               "line: the stiff value against the soft seeds' mean [min, max]; DIFFERS where it "
               "lies outside that span widened by its width on each side "
               "(stiffness_check.csv: _stiff, _soft).", ""] + check + [""]
+    path = os.path.join(out, "hertz", "summary.csv")
+    if "speed" in found and os.path.exists(path):
+        soft = next(t for name, _, _, t in tables if name == "speed")
+        table, laws = law_check(with_strain_share(pd.read_csv(path), os.path.join(out, "hertz")),
+                                soft)
+        write_csv(table, os.path.join(out, "hertz_check.csv"))
+    else:
+        laws = [f"(not run: {repo_path(path)} or the speed sweep is missing)"]
+    lines += ["## Under Hertz-Mindlin", "",
+              "configs/sweeps/choke_hertz.yaml runs the preset's case (300 rpm, CSS 15 mm) "
+              "under Hertz-Mindlin at the rock's own E = 70 GPa (seed 1), against the speed "
+              "sweep's linear seeds at the preset's E at the same speed, each line as above "
+              "(hertz_check.csv: _stiff is Hertz's, _soft the linear seeds').", ""] + laws + [""]
     run_md = os.path.join(out, "run.md")
     head = open(run_md).read().rstrip() + "\n\n" if os.path.exists(run_md) else ""
     text = "\n".join(

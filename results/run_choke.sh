@@ -2,8 +2,8 @@
 # The choke-fed capacity sweeps of issue 17 into results/choke/speed, results/choke/css
 # and results/choke/stiffness (configs/sweeps/choke_speed.yaml, choke_css.yaml,
 # choke_stiffness.yaml: the preset's E = 5 GPa checked at 70; choke_hertz.yaml: Hertz-Mindlin at
-# 70 GPa, issue 29, whose summary.csv the report does not read yet; resumable), then
-# results/choke/README.md and choke.png (results/choke_report.py). Refuses uncommitted package or config changes.
+# 70 GPa, issue 29; resumable), then results/choke/README.md, choke.png, stiffness_check.csv
+# and hertz_check.csv (results/choke_report.py). Refuses uncommitted package or config changes.
 #   JOBS=2 bash results/run_choke.sh
 # Per-case wall and CPU times are in each sweep's summary.csv (settings_*.csv: means).
 set -e

@@ -404,6 +404,24 @@ def test_choke_report_compares_with_the_batch_sweep_at_the_common_speeds():
     assert "capacity by -2 (beyond its seed scatter 0.8) t/h" in first
 
 
+def test_choke_hertz_check_holds_the_hertz_run_against_the_linear_seeds():
+    """choke_hertz.yaml's one Hertz run per speed against the linear seeds at that speed,
+    by the stiffness check's rule, without its linear reading of the power."""
+    import pandas as pd
+    soft = choke_summary([10.0, 14.0, 12.0, 9.0], [20.0, 19.0, 18.0, 17.0])
+    hertz = pd.DataFrame([{"motion.speed_rpm": 250, "seed": 1,
+                           "stop_reason": "steady state measured",
+                           **{stat: 1.0 for stat in choke_report.STATS},
+                           "capacity_t_h": 14.1, "P80_mm": 25.0}])
+    table, lines = choke_report.law_check(hertz, soft)
+    assert table["motion.speed_rpm"].tolist() == [250]
+    assert bool(table["capacity_t_h_agrees"].iloc[0])        # 14.1 within [13.4, 14.6]
+    assert not bool(table["P80_mm_agrees"].iloc[0])           # 25 far outside [18.4, 19.6]
+    assert len(lines) == 1 and lines[0].startswith("- 250: capacity (t/h) 14.1 against 14")
+    assert "P80 (mm) 25 against 19 [18.8, 19.2] (DIFFERS)" in lines[0]
+    assert not any("Where the power goes" in ln for ln in lines)
+
+
 def test_choke_stiffness_check_flags_a_stiff_run_outside_the_soft_scatter():
     """One E = 70 run per speed against the E = 5 seeds: agreement within the soft span
     widened by its width, and the trend's sign from the lowest to the highest speed."""

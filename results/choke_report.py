@@ -302,6 +302,19 @@ def batch_lines(root, chokes):
     return lines
 
 
+def check_lines(out, folder, tables, check):
+    """The lines of a check sweep (out/folder, one seed per setting) held against the speed
+    sweep's seeds by check(runs, soft) -> (table, lines); the table goes to
+    out/<folder>_check.csv. A line saying what is missing when either sweep is."""
+    path = os.path.join(out, folder, "summary.csv")
+    soft = next((t for name, _, _, t in tables if name == "speed"), None)
+    if soft is None or not os.path.exists(path):
+        return [f"(not run: {repo_path(path)} or the speed sweep is missing)"]
+    table, lines = check(with_strain_share(pd.read_csv(path), os.path.join(out, folder)), soft)
+    write_csv(table, os.path.join(out, f"{folder}_check.csv"))
+    return lines
+
+
 def evertsson_lines(found):
     """Evertsson's cone crusher model against what the sweeps found."""
     speed, css = found.get("speed"), found.get("css")
@@ -338,16 +351,9 @@ def main():
                   ""]
     if tables:
         plot(tables, os.path.join(out, "choke.png"))
-    path = os.path.join(out, "stiffness", "summary.csv")
-    if "speed" in found and os.path.exists(path):
-        soft = next(t for name, _, _, t in tables if name == "speed")
-        moduli = [youngs_gpa(os.path.join(out, n)) for n in ("stiffness", "speed")]
-        table, check = stiffness_check(
-            with_strain_share(pd.read_csv(path), os.path.join(out, "stiffness")), soft,
-            e_stiff=moduli[0], e_soft=moduli[1])
-        write_csv(table, os.path.join(out, "stiffness_check.csv"))
-    else:
-        check = [f"(not run: {repo_path(path)} or the speed sweep is missing)"]
+    check = check_lines(out, "stiffness", tables, lambda runs, soft: stiffness_check(
+        runs, soft, e_stiff=youngs_gpa(os.path.join(out, "stiffness")),
+        e_soft=youngs_gpa(os.path.join(out, "speed"))))
     lines += ["## The choke preset's stiffness", "",
               "configs/choke.yaml runs at a softer rock than the batch sweeps "
               "(configs/fast.yaml, chosen in results/fidelity on every finding). "
@@ -356,14 +362,7 @@ def main():
               "line: the stiff value against the soft seeds' mean [min, max]; DIFFERS where it "
               "lies outside that span widened by its width on each side "
               "(stiffness_check.csv: _stiff, _soft).", ""] + check + [""]
-    path = os.path.join(out, "hertz", "summary.csv")
-    if "speed" in found and os.path.exists(path):
-        soft = next(t for name, _, _, t in tables if name == "speed")
-        table, laws = law_check(with_strain_share(pd.read_csv(path), os.path.join(out, "hertz")),
-                                soft)
-        write_csv(table, os.path.join(out, "hertz_check.csv"))
-    else:
-        laws = [f"(not run: {repo_path(path)} or the speed sweep is missing)"]
+    laws = check_lines(out, "hertz", tables, law_check)
     lines += ["## Under Hertz-Mindlin", "",
               "configs/sweeps/choke_hertz.yaml runs the preset's case (300 rpm, CSS 15 mm) "
               "under Hertz-Mindlin at the rock's own E = 70 GPa (seed 1), against the speed "

@@ -167,8 +167,9 @@ class Breaker:
     puts them, inside the parent along the minor principal axis, and every contact
     they are born with, siblings, neighbours and walls, remembers its birth overlap
     and pushes only beyond it: no energy injected, Forces.remembered) or 'none'.
-    The first three need a Simulation built with
-    grow=True (scaled contact radii, SCALED_CONTACTS). A fragment's own fragments are placed and
+    Expand, inscribed and grow need a Simulation built with grow=True (scaled contact
+    radii, SCALED_CONTACTS), memory one built with memory=True (engine_switches gives
+    both; a handler on a Simulation built for another relaxation raises). A fragment's own fragments are placed and
     sized inside its current contact sphere, so a split never creates an overlap
     its parent did not have. Growing pushes neighbours at up to grow_speed: keep
     it below the flow's own speeds.
@@ -204,6 +205,13 @@ class Breaker:
 
     def __call__(self, sim, slots):
         """on_breakage handler for Simulation.run."""
+        if (sim.scaled_contacts != (self.relaxation in SCALED_CONTACTS)
+                or sim.remembers_overlap != (self.relaxation == "memory")):
+            raise ValueError(
+                f"breakage.relaxation {self.relaxation!r} needs Simulation(grow="
+                f"{self.relaxation in SCALED_CONTACTS}, memory={self.relaxation == 'memory'}) "
+                f"(engine_switches gives them); this one was built with grow="
+                f"{sim.scaled_contacts}, memory={sim.remembers_overlap}")
         if self.relaxation == "expand":
             sim.set_regrow(True)
         data = sim.all_balls()

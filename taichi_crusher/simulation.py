@@ -263,10 +263,10 @@ class Simulation(Ledger):
         """Let inscribed fragments (shrink > 0) regrow into free space (relaxation 'expand')."""
         self.engine.model.regrow[None] = int(bool(on))
 
-    @property
-    def scaled_contacts(self):
-        """True when the scene was built with scaled contact radii (grow=True)."""
-        return self.engine.shape.grow
+    scaled_contacts = property(lambda self: self.engine.shape.grow,
+                               doc="True when built with scaled contact radii (grow=True).")
+    remembers_overlap = property(lambda self: self.engine.shape.memory,
+                                 doc="True when built with birth-overlap memory (memory=True).")
 
     @property
     def breakage_criterion(self):

@@ -470,7 +470,7 @@ def test_a_breakage_cascade_past_max_events_stops_the_run_with_its_count():
     """breakage.max_events: the event that takes the count past the cap raises, after
     the split itself (mass conserved, events logged)."""
     sim = platen_scene(20e6, speed=0.05)
-    b = breakage.Breaker(kind="triple", rng=np.random.default_rng(2), relaxation="expand",
+    b = breakage.Breaker(kind="triple", rng=np.random.default_rng(2), relaxation="none",
                          max_events=0)
     mass = sim.balls()["mass"].sum()
     with pytest.raises(SimulationError, match="breakage cascade: 1 breakage events, more than "

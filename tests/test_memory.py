@@ -26,9 +26,9 @@ def scene(kind="equal", platens=None, model="linear", beta=0.0):
     return sim, breaker
 
 
-def split_at_rest(kind="equal", model="linear"):
+def split_at_rest(kind="equal", model="linear", beta=0.0):
     """A ball at rest in free space, loaded along z (stress sum set by hand), split."""
-    sim, b = scene(kind, model=model)
+    sim, b = scene(kind, model=model, beta=beta)
     sim.add_balls([[0, 0, 0]], R)
     sim.prime()
     sim.engine.state.stress_sum[0] = np.diag([0.0, 0.0, -1.0]).tolist()
@@ -98,6 +98,43 @@ def test_pressed_beyond_its_birth_overlap_a_pair_pushes_with_the_laws_force(mode
     assert np.linalg.norm(f) == pytest.approx(law, rel=1e-9)
     assert np.dot(f, n) < 0                                           # pushed apart
     assert pair_d0(sim, i, j) == pytest.approx(d0, rel=1e-12)
+
+
+@pytest.mark.parametrize("model", ["linear", "hertz_mindlin"])
+def test_damped_siblings_part_freely_within_their_birth_overlap(model):
+    """Within its birth overlap a remembered contact has no spring force and no
+    dashpot either (the linear law's dashpot does not depend on the overlap, and once
+    held the siblings together): the two halves of an equal split, given opposite
+    speeds of 0.01 m/s along their line of centres with a damping ratio of 0.11,
+    part at exactly that speed."""
+    sim, b, (i, j) = split_at_rest("equal", model, beta=0.11)
+    data = sim.all_balls()
+    n = (data["x"][j] - data["x"][i]) / np.linalg.norm(data["x"][j] - data["x"][i])
+    data["v"][i], data["v"][j] = -0.01 * n, 0.01 * n
+    sim.set_balls(data)
+    sim.run(steps=200)
+    data = sim.all_balls()
+    assert 0 < pair_d0(sim, i, j) < 2 * R             # still within their birth overlap
+    assert np.dot(data["v"][j] - data["v"][i], n) == pytest.approx(0.02, rel=1e-9)
+
+
+def test_hertz_siblings_within_their_birth_overlap_hold_no_energy_and_set_no_step():
+    """Under Hertz a remembered contact within its birth overlap has zero stiffness:
+    the energies are finite (no 0/0 shear term) with no strain energy, and the time
+    step is the one the two halves would have just apart (the overlap the law sees
+    is what the stiffness modes see), not that of a contact one radius deep."""
+    sim, b, (i, j) = split_at_rest("equal", "hertz_mindlin")
+    e = sim.energy()
+    assert all(math.isfinite(v) for v in e.values())
+    assert e["strain_pairs"] == 0.0
+    born = sim.critical_dt()
+    data = sim.all_balls()
+    n = (data["x"][j] - data["x"][i]) / np.linalg.norm(data["x"][j] - data["x"][i])
+    gap = 2 * data["radius"][i] - np.linalg.norm(data["x"][j] - data["x"][i])
+    data["x"][j] += (gap + 1e-6) * n                   # 1 um apart: a near contact
+    sim.set_balls(data)
+    sim.prime()
+    assert born == pytest.approx(sim.critical_dt(), rel=1e-9)
 
 
 def test_memory_survives_a_rebuild_and_a_renumbering_and_is_lost_on_parting():
@@ -181,3 +218,22 @@ def test_a_split_in_a_packing_at_rest_injects_no_energy():
     e = bed.relaxation_energy("memory", youngs_modulus=1e9, n=40, settle_time=0.1)
     assert e["energy_after_split_j"] <= e["energy_before_j"] + 1e-12
     assert e["injected_j"] <= 1e-6 * e["reference_j"]
+
+
+@pytest.mark.parametrize("relaxation, switches", [("memory", dict(memory=False)),
+                                                  ("expand", dict(memory=True)),
+                                                  ("none", dict(memory=True))])
+def test_a_breaker_on_a_simulation_built_for_another_relaxation_refuses(relaxation, switches):
+    """Breaker's default relaxation is memory and Simulation's default is no memory: a
+    handler on a Simulation built without the switches its relaxation needs would act as
+    another relaxation (memory without the engine's memory is 'none', energy injected);
+    it raises before it splits anything, naming both."""
+    sim = Simulation(domain=([-0.05] * 3, [0.05] * 3), walls=[], max_radius=R,
+                     gravity=NO_GRAVITY, kernel_mode="serial", breakage=Q_CRITERION,
+                     material=Material(youngs_modulus=E), **switches)
+    sim.add_balls([[0, 0, 0]], R)
+    sim.prime()
+    b = breakage.Breaker(relaxation=relaxation, rng=np.random.default_rng(2))
+    with pytest.raises(ValueError, match=f"{relaxation!r} needs Simulation"):
+        b(sim, np.array([0]))
+    assert sim.n == 1 and len(b.events) == 0

@@ -31,7 +31,10 @@ class Diagnostics:
         ks = series(ks_a, ks_b)
         if ti.static(self.shape.law != LINEAR):
             _sn, ks = hertz_stiffness(kn, ks, rstar, delta)
-        return normal_energy(self.shape.law, kn, rstar, delta) + 0.5 * fs.norm_sqr() / ks
+        shear = 0.0
+        if ks > 0.0:        # Hertz at no overlap (a remembered contact within its birth
+            shear = 0.5 * fs.norm_sqr() / ks      # overlap): no spring, fs = 0, no energy
+        return normal_energy(self.shape.law, kn, rstar, delta) + shear
 
     @ti.func
     def mode_stiffness(self, kn_a, kn_b, ks_a, ks_b, rstar, mc, delta):
@@ -278,10 +281,13 @@ class Diagnostics:
                         n = d / dist
                         mi = self.state.p.mass[i]
                         mj = self.state.p.mass[j]
+                        overlap = ri + rj - dist
+                        if ti.static(self.shape.memory and self.shape.law != LINEAR):
+                            overlap -= self.state.nb_d0[cur, kk]    # what the law sees
                         kn, ks = self.mode_stiffness(self.state.p.kn[i], self.state.p.kn[j],
                                                      self.state.p.ks[i], self.state.p.ks[j],
                                                      ri * rj / (ri + rj),
-                                                     mi * mj / (mi + mj), ri + rj - dist)
+                                                     mi * mj / (mi + mj), overlap)
                         self.add_mode(out, i, n * ri, n, kn * (1.0 + mi / mj),
                                       ks * (1.0 + mi / mj), eye)
                         self.add_mode(out, j, -n * rj, -n, kn * (1.0 + mj / mi),
@@ -290,9 +296,12 @@ class Diagnostics:
                     if self.walls.active[k]:
                         hit, nrm, dist, wp = self.walls.closest(k, xi, ri + self.shape.skin, time)
                         if hit:
+                            overlap = ri - dist
+                            if ti.static(self.shape.memory and self.shape.law != LINEAR):
+                                overlap -= self.state.wall_d0[i, k]
                             kn, ks = self.mode_stiffness(self.state.p.kn_wall[i], self.walls.kn[k],
                                                          self.state.p.ks_wall[i], self.walls.ks[k],
-                                                         ri, self.state.p.mass[i], ri - dist)
+                                                         ri, self.state.p.mass[i], overlap)
                             self.add_mode(out, i, nrm * ri, nrm, kn, ks, eye)
 
     @ti.func

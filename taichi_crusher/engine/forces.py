@@ -15,6 +15,17 @@ from ..contact import LINEAR, dashpot, friction_work, hertz_secant, linear_law, 
 from .status import FORCE_CRITERION, Q_CRITERION, Q_OVER_SIGMA
 
 
+@ti.func
+def undamped_within(delta, cn, cs):
+    """Dashpots (cn, cs) of a remembered contact at ``delta``, its overlap beyond its
+    birth overlap (relaxation 'memory'): none while it is within it (delta <= 0: no
+    spring force, no cap, no contact yet), the law's beyond. Without this the linear
+    law's dashpot, which does not depend on the overlap, would hold parting siblings
+    together (Hertz's vanishes there by itself)."""
+    on = 1.0 if delta > 0.0 else 0.0
+    return cn * on, cs * on
+
+
 class Forces:
     @ti.func
     def wall_forces(self, i, dt_inc, time, threaded: ti.template(), tid):
@@ -60,14 +71,14 @@ class Forces:
                     ks = series(self.state.p.ks_wall[i], self.walls.ks[k])
                     if ti.static(self.shape.law != LINEAR):
                         kn, ks = hertz_secant(kn, ks, ri, delta)      # R* = r against a wall
-                    fc, fs, slide = linear_law(nrm, delta, vwall - vball, kn, ks,
-                                               dashpot(self.model.beta_n[None], m, kn),
-                                               dashpot(self.model.beta_s[None], m, ks),
+                    cn = dashpot(self.model.beta_n[None], m, kn)
+                    cs = dashpot(self.model.beta_s[None], m, ks)
+                    if ti.static(self.shape.memory):
+                        cn, cs = undamped_within(delta, cn, cs)
+                    fc, fs, slide = linear_law(nrm, delta, vwall - vball, kn, ks, cn, cs,
                                                self.walls.mu[k], self.state.wall_fs[i, k], dt_inc)
                     if ti.static(self.shape.ledger):
-                        self.add_losses(tid, threaded, nrm, vwall - vball, ks,
-                                        dashpot(self.model.beta_n[None], m, kn),
-                                        dashpot(self.model.beta_s[None], m, ks),
+                        self.add_losses(tid, threaded, nrm, vwall - vball, ks, cn, cs,
                                         self.walls.mu[k] * kn * delta, self.state.wall_fs[i, k],
                                         slide, dt_inc)
                     self.state.wall_fs[i, k] = fs
@@ -207,14 +218,14 @@ class Forces:
                 if ti.static(self.shape.law != LINEAR):
                     rj = self.pass_radius(j)
                     kn, ks = hertz_secant(kn, ks, ri * rj / rsum, delta)
-                fc, fs, slide = linear_law(nrm, delta, vj - vi, kn, ks,
-                                           dashpot(self.model.beta_n[None], mc, kn),
-                                           dashpot(self.model.beta_s[None], mc, ks),
+                cn = dashpot(self.model.beta_n[None], mc, kn)
+                cs = dashpot(self.model.beta_s[None], mc, ks)
+                if ti.static(self.shape.memory):
+                    cn, cs = undamped_within(delta, cn, cs)
+                fc, fs, slide = linear_law(nrm, delta, vj - vi, kn, ks, cn, cs,
                                            self.model.mu[None], self.state.nb_fs[cur, kk], dt_inc)
                 if ti.static(self.shape.ledger):
-                    self.add_losses(tid, threaded, nrm, vj - vi, ks,
-                                    dashpot(self.model.beta_n[None], mc, kn),
-                                    dashpot(self.model.beta_s[None], mc, ks),
+                    self.add_losses(tid, threaded, nrm, vj - vi, ks, cn, cs,
                                     self.model.mu[None] * kn * delta, self.state.nb_fs[cur, kk],
                                     slide, dt_inc)
                 fs_new = fs

@@ -1,4 +1,4 @@
-# Default case for the README's main command (437 s on the 2-core AMD EPYC VM, results/quick/):
+# Default case for the README's main command (267 s on the 2-core AMD EPYC VM, results/quick/):
 # the paper's chamber (Table 1, CSS 15 mm, 300 rpm) and feed (200 balls of
 # 14-28 mm) with breakage (Table 4 strengths, triple split, memory relaxation),
 # with the sweep preset of configs/fast.yaml: the paper's E = 70 GPa and dt = 0.5

@@ -135,7 +135,8 @@ def trend_with_unit(t, stat, axis, what, unit):
     return text if "fewer than" in text else text.replace(" from ", f" {unit} from ", 1)
 
 
-def stiffness_check(stiff, soft, axis="motion.speed_rpm", e_stiff=70.0, e_soft=5.0):
+def stiffness_check(stiff, soft, axis="motion.speed_rpm", e_stiff=70.0, e_soft=5.0,
+                    power=True):
     """The stiff runs (one seed per setting) against the soft sweep's seeds at the same
     settings. A stiff value agrees when it lies within the soft seeds' span widened by
     that span's width on each side (the combined-range rule of results/fidelity, taking
@@ -143,7 +144,8 @@ def stiffness_check(stiff, soft, axis="motion.speed_rpm", e_stiff=70.0, e_soft=5
     highest setting is kept when it has the same sign at both stiffnesses, and its size
     agrees when the two changes differ by at most twice the soft ranges at both
     settings summed (the stiff runs again taken to scatter as the soft seeds). e_stiff,
-    e_soft: their Young's moduli (GPa), for the text. Returns (table, lines)."""
+    e_soft: their Young's moduli (GPa), for the text; power: add the line on where the
+    power goes (the linear spring's strain energy at failure). Returns (table, lines)."""
     stiff = stiff[stiff["stop_reason"].astype(str).eq("steady state measured")]
     hard_at = stiff.groupby(axis).mean(numeric_only=True)
     soft_at = soft.set_index(axis)
@@ -170,18 +172,8 @@ def stiffness_check(stiff, soft, axis="motion.speed_rpm", e_stiff=70.0, e_soft=5
                  for stat, label in STIFFNESS_STATS]
         lines.append(f"- {r[axis]:g}: " + "; ".join(parts)
                      + f"; CPU time {r['cpu_ratio']:.2f}x.")
-    share = [f"{table[c].min():.2f}-{table[c].max():.2f}" for c in
-             ("strain_power_share_stiff", "strain_power_share_soft_mean")]
-    power = table["mantle_power_kw_soft_mean"] / table["mantle_power_kw_stiff"]
-    agree = bool(table[["capacity_t_h_agrees", "P80_mm_agrees", "P50_mm_agrees"]].all().all())
-    lines.append(f"- Where the power goes: the strain energy the broken balls held when they "
-                 f"failed, which replacement takes out, is {share[0]} of the mantle power at "
-                 f"E = {e_stiff:g} GPa and {share[1]} at E = {e_soft:g} GPa (seed means). A "
-                 f"ball's strain energy at failure goes as strength^2 x volume / (2 E), so the "
-                 f"softer rock draws {power.min():.1f}-{power.max():.1f}x the power (E ratio "
-                 f"{e_stiff / e_soft:.3g})"
-                 + (" where capacity and product agree" if agree else "")
-                 + ": its kW and kWh/t are not the stiff rock's.")
+    if power:
+        lines.append(power_line(table, e_stiff, e_soft))
     if len(table) >= 2:
         first, last = table.iloc[0], table.iloc[-1]
         for stat, label in STIFFNESS_STATS:
@@ -200,14 +192,31 @@ def stiffness_check(stiff, soft, axis="motion.speed_rpm", e_stiff=70.0, e_soft=5
     return table, lines
 
 
+def power_line(table, e_stiff, e_soft):
+    """stiffness_check's line on where the power goes: the strain energy broken balls
+    held at failure (the linear spring's strength^2 x volume / (2 E)) as a share of the
+    mantle power at both stiffnesses, and the soft rock's power over the stiff's."""
+    share = [f"{table[c].min():.2f}-{table[c].max():.2f}" for c in
+             ("strain_power_share_stiff", "strain_power_share_soft_mean")]
+    power = table["mantle_power_kw_soft_mean"] / table["mantle_power_kw_stiff"]
+    agree = bool(table[["capacity_t_h_agrees", "P80_mm_agrees", "P50_mm_agrees"]].all().all())
+    return (f"- Where the power goes: the strain energy the broken balls held when they "
+            f"failed, which replacement takes out, is {share[0]} of the mantle power at "
+            f"E = {e_stiff:g} GPa and {share[1]} at E = {e_soft:g} GPa (seed means). A "
+            f"ball's strain energy at failure goes as strength^2 x volume / (2 E), so the "
+            f"softer rock draws {power.min():.1f}-{power.max():.1f}x the power (E ratio "
+            f"{e_stiff / e_soft:.3g})"
+            + (" where capacity and product agree" if agree else "")
+            + ": its kW and kWh/t are not the stiff rock's.")
+
+
 def law_check(hertz, soft, axis="motion.speed_rpm"):
     """The Hertz-Mindlin runs (configs/sweeps/choke_hertz.yaml: the rock's own E under
     Hertz, one seed) against the choke preset's linear seeds at the same setting, by
     stiffness_check's rule and table; its reading of the power (strain energy at failure
     as strength^2 x volume / (2 E), the linear spring's) is left out. Returns (table,
     lines)."""
-    table, lines = stiffness_check(hertz, soft, axis)
-    return table, [ln for ln in lines if not ln.startswith("- Where the power goes")]
+    return stiffness_check(hertz, soft, axis, power=False)
 
 
 def repo_path(path):

@@ -312,14 +312,26 @@ def levels(table):
     return pd.DataFrame(rows)
 
 
+def changes_law(preset):
+    """True for a candidate that changes the contact law (Hertz-Mindlin for the paper's
+    linear springs): other physics, not an approximation of the paper's fidelity."""
+    return "contact.model" in PRESETS.get(preset, {})
+
+
 def preset_choice(table, ver, lev):
     """Per candidate preset: the findings judged against the paper's fidelity and those
     it keeps (every statistic, verdicts), the settings whose fines (% passing 8 mm and
     the finest sieve) agree with the paper's within the two seed ranges summed (levels),
     and its speed-up: the paper's CPU time over the candidate's on the cases both ran
-    (same finding, setting and seed). Chosen: the fastest candidate judged on every
-    finding that keeps them all with its fines in agreement at every setting (None while
-    there is none)."""
+    (same finding, setting and seed).
+
+    Chosen, among the candidates that keep the paper's linear law: the fastest judged on
+    every finding that keeps them all with its fines in agreement at every setting. A
+    candidate that changes the law (Hertz-Mindlin, changes_law) is another physics, whose
+    fines may differ from the linear law's by that physics: it is chosen over that linear
+    preset when it is judged on every finding, keeps every finding the linear preset
+    keeps, and is faster (issue 29 item 7); its fines are reported, not required. None
+    while no linear candidate qualifies."""
     done = table[table["finished"]]
     ref = done[done["preset"] == "paper"].set_index(["finding", "setting", "seed"])["cpu_s"]
     rows = []
@@ -335,8 +347,11 @@ def preset_choice(table, ver, lev):
         fines = (lv["passing_8mm_within"] & lv["passing_finest_within"]) if len(lv) else []
         rows.append(dict(preset=preset, settings=", ".join(f"{k}={x}" for k, x in
                                                            PRESETS[preset].items()),
+                         law="changed" if changes_law(preset) else "linear",
                          findings_judged=len(v), findings_kept=int(v["keeps_all"].sum())
-                         if len(v) else 0, not_kept="; ".join(lost),
+                         if len(v) else 0,
+                         kept="; ".join(v.loc[v["keeps_all"], "finding"]) if len(v) else "",
+                         not_kept="; ".join(lost),
                          fines_settings=len(lv), fines_within=int(np.sum(fines)),
                          fines_outside="; ".join(f"{r['finding']} {r['setting']}" for
                                                  (_, r), ok in zip(lv.iterrows(), fines)
@@ -347,10 +362,18 @@ def preset_choice(table, ver, lev):
     choice = pd.DataFrame(rows)
     if choice.empty:
         return choice, None
-    ok = choice[(choice["findings_judged"] == len(FINDINGS))
-                & (choice["findings_kept"] == len(FINDINGS))
+    judged = choice["findings_judged"] == len(FINDINGS)
+    linear = choice["law"] == "linear"
+    ok = choice[linear & judged & (choice["findings_kept"] == len(FINDINGS))
                 & (choice["fines_within"] == choice["fines_settings"])]
     chosen = ok.sort_values("speedup_cpu").iloc[-1]["preset"] if len(ok) else None
+    if chosen is not None:
+        lin = choice.set_index("preset").loc[chosen]
+        needed = set(filter(None, lin["kept"].split("; ")))
+        laws = choice[~linear & judged & (choice["speedup_cpu"] > lin["speedup_cpu"])]
+        laws = laws[[needed <= set(filter(None, k.split("; "))) for k in laws["kept"]]]
+        if len(laws):
+            chosen = laws.sort_values("speedup_cpu").iloc[-1]["preset"]
     choice["chosen"] = choice["preset"] == chosen
     return choice, chosen
 
@@ -360,14 +383,25 @@ def choice_text(choice, chosen):
         return "No candidate preset has run yet."
     if chosen is not None:
         r = choice.set_index("preset").loc[chosen]
+        if r["law"] == "changed":
+            return (f"Chosen: **{chosen}** ({r['settings']}): another contact law, judged on "
+                    f"all {len(FINDINGS)} findings; it keeps every finding the fastest "
+                    f"qualifying linear preset keeps ({r['kept']}) and is "
+                    f"{r['speedup_cpu']:.1f}x faster than the paper's fidelity in CPU time "
+                    f"({r['common_cases']} cases run by both); its fines agree with the "
+                    f"paper's fidelity's at {r['fines_within']} of {r['fines_settings']} settings "
+                    f"(outside: {r['fines_outside'] or 'none'}), a difference of the law, "
+                    f"reported, not required.")
         return (f"Chosen: **{chosen}** ({r['settings']}): it keeps all {len(FINDINGS)} "
                 f"findings, its fines agree with the paper's fidelity within the seed ranges at "
                 f"all {r['fines_settings']} settings compared, and it is {r['speedup_cpu']:.1f}x "
                 f"faster than the paper's fidelity in CPU time ({r['common_cases']} cases "
                 f"run by both).")
-    return ("No candidate yet keeps every finding with its fines in agreement with the "
-            "paper's fidelity (or the paper's fidelity, or the candidate, has not run every "
-            "finding yet: findings_judged): see the columns not_kept and fines_outside.")
+    return ("No linear candidate yet keeps every finding with its fines in agreement with "
+            "the paper's fidelity (or the paper's fidelity, or the candidate, has not run every "
+            "finding yet: findings_judged): see the columns not_kept and fines_outside. A "
+            "candidate of another contact law is judged against the chosen linear preset, "
+            "so it waits for one.")
 
 
 def plot_effects(eff, path):
@@ -556,9 +590,14 @@ Same sign (or both within their scatter) and sizes within the combined scatter.
 
 ## The preset for the sweeps
 
-A candidate must keep every finding (above), and its fines (% passing 8 mm and at the
-finest sieve) must agree with the paper's fidelity at every setting within the two seed
-ranges summed (the table below); of those candidates, the fastest. speedup_cpu: the paper's CPU time over the candidate's, on the cases both ran.
+A candidate of the paper's linear law must keep every finding (above), and its fines (%
+passing 8 mm and at the finest sieve) must agree with the paper's fidelity at every setting
+within the two seed ranges summed (the table below); of those candidates, the fastest. A
+candidate of another contact law (law: changed, Hertz-Mindlin) is other physics, whose fines
+may differ by that physics: it replaces that linear preset when it is judged on every
+finding, keeps every finding the linear preset keeps and is faster (issue 29 item 7); its
+fines are reported, not required. speedup_cpu: the paper's CPU time over the candidate's,
+on the cases both ran.
 
 {md(choice, list(choice.columns)) if len(choice) else ''}
 

@@ -195,25 +195,30 @@ def test_the_paper_reference_case_runs_once_for_every_finding_that_has_it():
     assert fidelity.case_folder("out", "paper", "m", "lo") == os.path.join("out", "paper_split_lo")
 
 
-def synthetic_fidelity_table(flip=None, fines_drop=0.0):
+def synthetic_fidelity_table(flip=None, fines_drop=0.0, hertz=None):
     """Cases of 'paper' (CPU 100 s), 'E10_dt05' (the paper's values, CPU 10 s) and
     'fast' (CPU 5 s; the P50 effect of finding ``flip`` reversed, ``fines_drop`` points
-    fewer passing 8 mm), 3 seeds per setting, small seed scatter."""
+    fewer passing 8 mm), 3 seeds per setting, small seed scatter; with ``hertz`` (flip,
+    fines_drop) also 'hertz_dt05' (CPU 4 s), the same changes applied to it."""
     import pandas as pd
     rows = []
-    for preset, cpu in (("paper", 100.0), ("E10_dt05", 10.0), ("fast", 5.0)):
+    presets = [("paper", 100.0), ("E10_dt05", 10.0), ("fast", 5.0)]
+    if hertz is not None:
+        presets.append(("hertz_dt05", 4.0))
+    for preset, cpu in presets:
+        p_flip, p_drop = (flip, fines_drop) if preset == "fast" else \
+            hertz if preset == "hertz_dt05" else (None, 0.0)
         for k, (finding, (_, lo, hi, _)) in enumerate(fidelity.FINDINGS.items()):
             for setting in (lo, hi):
                 step = 1.0 if setting == hi else 0.0
-                sign = -1.0 if preset == "fast" and finding == flip else 1.0
+                sign = -1.0 if finding == p_flip else 1.0
                 for seed in (1, 2, 3):
                     jitter = 0.01 * seed
                     rows.append(dict(
                         preset=preset, finding=finding, setting=setting, seed=seed,
                         finished=True, P50_mm=14.0 + sign * (k + 1) * step + jitter,
                         P80_mm=18.0 + (k + 1) * step + jitter,
-                        passing_8mm=3.0 - 0.5 * step + jitter
-                        - (fines_drop if preset == "fast" else 0.0),
+                        passing_8mm=3.0 - 0.5 * step + jitter - p_drop,
                         passing_finest=0.1 + 0.001 * seed, events=300.0 - 50 * step + seed,
                         cpu_s=cpu, wall_s=cpu))
     return pd.DataFrame(rows)
@@ -238,6 +243,31 @@ def test_the_preset_is_the_fastest_that_keeps_every_finding_and_the_fines(flip, 
         assert "css: P50_mm" in c.loc["fast", "not_kept"]
     if fines_drop:
         assert c.loc["fast", "fines_within"] == 0
+
+
+@pytest.mark.parametrize("fast, hertz, chosen", [
+    ((None, 0.0), (None, 0.5), "hertz_dt05"),    # other fines, every finding kept, faster
+    ((None, 0.0), ("css", 0.0), "fast"),         # Hertz loses a finding the linear keeps
+    (("css", 0.0), (None, 0.5), "hertz_dt05"),   # fast loses css: against E10_dt05, faster
+    ((None, 0.5), ("b", 0.0), "E10_dt05"),       # Hertz loses b, which E10_dt05 keeps
+])
+def test_another_contact_law_replaces_the_linear_preset_when_it_keeps_what_that_keeps(
+        fast, hertz, chosen):
+    """Issue 29 item 7: Hertz-Mindlin (hertz_dt05) is chosen over the linear preset the
+    rule picks when it keeps every finding that one keeps and costs less; its fines may
+    differ (another law), the linear candidates' may not."""
+    table = synthetic_fidelity_table(*fast, hertz=hertz)
+    eff = fidelity.effects(table)
+    choice, name = fidelity.preset_choice(table, fidelity.verdicts(eff), fidelity.levels(table))
+    assert name == chosen
+    c = choice.set_index("preset")
+    assert c.loc["hertz_dt05", "law"] == "changed" and c.loc["fast", "law"] == "linear"
+    assert c.loc["hertz_dt05", "speedup_cpu"] == pytest.approx(25.0)
+    if hertz[1]:
+        assert c.loc["hertz_dt05", "fines_within"] == 0
+    text = fidelity.choice_text(choice, name)
+    assert text.startswith(f"Chosen: **{name}**")
+    assert ("another contact law" in text) == (name == "hertz_dt05")
 
 
 def test_no_preset_is_chosen_before_the_paper_fidelity_has_every_finding():

@@ -330,8 +330,9 @@ def preset_choice(table, ver, lev):
     candidate that changes the law (Hertz-Mindlin, changes_law) is another physics, whose
     fines may differ from the linear law's by that physics: it is chosen over that linear
     preset when it is judged on every finding, keeps every finding the linear preset
-    keeps, and is faster (issue 29 item 7); its fines are reported, not required. None
-    while no linear candidate qualifies."""
+    keeps, and is faster (issue 29 item 7); its fines are reported, not required. While
+    no linear candidate qualifies, the law is held against the linear candidate judged on
+    every finding that keeps the most; None while no candidate qualifies so."""
     done = table[table["finished"]]
     ref = done[done["preset"] == "paper"].set_index(["finding", "setting", "seed"])["cpu_s"]
     rows = []
@@ -367,8 +368,13 @@ def preset_choice(table, ver, lev):
     ok = choice[linear & judged & (choice["findings_kept"] == len(FINDINGS))
                 & (choice["fines_within"] == choice["fines_settings"])]
     chosen = ok.sort_values("speedup_cpu").iloc[-1]["preset"] if len(ok) else None
-    if chosen is not None:
-        lin = choice.set_index("preset").loc[chosen]
+    # the linear preset another law is held against: the chosen one, else (none keeps every
+    # finding with its fines) the linear candidate judged on every finding that keeps the
+    # most of them, the fastest among those
+    full = choice[linear & judged].sort_values(["findings_kept", "speedup_cpu"])
+    against = chosen if chosen is not None else (full.iloc[-1]["preset"] if len(full) else None)
+    if against is not None:
+        lin = choice.set_index("preset").loc[against]
         needed = set(filter(None, lin["kept"].split("; ")))
         laws = choice[~linear & judged & (choice["speedup_cpu"] > lin["speedup_cpu"])]
         laws = laws[[needed <= set(filter(None, k.split("; "))) for k in laws["kept"]]]
@@ -386,7 +392,7 @@ def choice_text(choice, chosen):
         if r["law"] == "changed":
             return (f"Chosen: **{chosen}** ({r['settings']}): another contact law, judged on "
                     f"all {len(FINDINGS)} findings; it keeps every finding the fastest "
-                    f"qualifying linear preset keeps ({r['kept']}) and is "
+                    f"linear preset it is held against keeps (it keeps {r['kept']}) and is "
                     f"{r['speedup_cpu']:.1f}x faster than the paper's fidelity in CPU time "
                     f"({r['common_cases']} cases run by both); its fines agree with the "
                     f"paper's fidelity's at {r['fines_within']} of {r['fines_settings']} settings "
@@ -401,7 +407,8 @@ def choice_text(choice, chosen):
             "the paper's fidelity (or the paper's fidelity, or the candidate, has not run every "
             "finding yet: findings_judged): see the columns not_kept and fines_outside. A "
             "candidate of another contact law is judged against the chosen linear preset, "
-            "so it waits for one.")
+            "or without one against the linear candidate judged on every finding that keeps "
+            "the most.")
 
 
 def plot_effects(eff, path):
@@ -595,8 +602,9 @@ passing 8 mm and at the finest sieve) must agree with the paper's fidelity at ev
 within the two seed ranges summed (the table below); of those candidates, the fastest. A
 candidate of another contact law (law: changed, Hertz-Mindlin) is other physics, whose fines
 may differ by that physics: it replaces that linear preset when it is judged on every
-finding, keeps every finding the linear preset keeps and is faster (issue 29 item 7); its
-fines are reported, not required. speedup_cpu: the paper's CPU time over the candidate's,
+finding, keeps every finding the linear preset keeps and is faster (issue 29 item 7; without
+a qualifying linear preset, against the linear candidate judged on every finding that keeps
+the most); its fines are reported, not required. speedup_cpu: the paper's CPU time over the candidate's,
 on the cases both ran.
 
 {md(choice, list(choice.columns)) if len(choice) else ''}

@@ -195,11 +195,12 @@ def test_the_paper_reference_case_runs_once_for_every_finding_that_has_it():
     assert fidelity.case_folder("out", "paper", "m", "lo") == os.path.join("out", "paper_split_lo")
 
 
-def synthetic_fidelity_table(flip=None, fines_drop=0.0, hertz=None):
+def synthetic_fidelity_table(flip=None, fines_drop=0.0, e10_flip=None, hertz=None):
     """Cases of 'paper' (CPU 100 s), 'E10_dt05' (the paper's values, CPU 10 s) and
     'fast' (CPU 5 s; the P50 effect of finding ``flip`` reversed, ``fines_drop`` points
     fewer passing 8 mm), 3 seeds per setting, small seed scatter; with ``hertz`` (flip,
-    fines_drop) also 'hertz_dt05' (CPU 4 s), the same changes applied to it."""
+    fines_drop) also 'hertz_dt05' (CPU 4 s), the same changes applied to it; ``e10_flip``
+    reverses a finding of 'E10_dt05'."""
     import pandas as pd
     rows = []
     presets = [("paper", 100.0), ("E10_dt05", 10.0), ("fast", 5.0)]
@@ -207,7 +208,8 @@ def synthetic_fidelity_table(flip=None, fines_drop=0.0, hertz=None):
         presets.append(("hertz_dt05", 4.0))
     for preset, cpu in presets:
         p_flip, p_drop = (flip, fines_drop) if preset == "fast" else \
-            hertz if preset == "hertz_dt05" else (None, 0.0)
+            hertz if preset == "hertz_dt05" else (e10_flip, 0.0) if preset == "E10_dt05" \
+            else (None, 0.0)
         for k, (finding, (_, lo, hi, _)) in enumerate(fidelity.FINDINGS.items()):
             for setting in (lo, hi):
                 step = 1.0 if setting == hi else 0.0
@@ -250,6 +252,8 @@ def test_the_preset_is_the_fastest_that_keeps_every_finding_and_the_fines(flip, 
     ((None, 0.0), ("css", 0.0), "fast"),         # Hertz loses a finding the linear keeps
     (("css", 0.0), (None, 0.5), "hertz_dt05"),   # fast loses css: against E10_dt05, faster
     ((None, 0.5), ("b", 0.0), "E10_dt05"),       # Hertz loses b, which E10_dt05 keeps
+    (("css", 0.0, "css"), (None, 0.5), "hertz_dt05"),  # no linear keeps css: Hertz keeps more
+    (("css", 0.0, "css"), ("b", 0.0), None),     # nor does Hertz keep what they keep (b)
 ])
 def test_another_contact_law_replaces_the_linear_preset_when_it_keeps_what_that_keeps(
         fast, hertz, chosen):
@@ -266,8 +270,8 @@ def test_another_contact_law_replaces_the_linear_preset_when_it_keeps_what_that_
     if hertz[1]:
         assert c.loc["hertz_dt05", "fines_within"] == 0
     text = fidelity.choice_text(choice, name)
-    assert text.startswith(f"Chosen: **{name}**")
-    assert ("another contact law" in text) == (name == "hertz_dt05")
+    assert text.startswith(f"Chosen: **{name}**" if name else "No linear candidate")
+    assert name is None or ("another contact law" in text) == (name == "hertz_dt05")
 
 
 def test_no_preset_is_chosen_before_the_paper_fidelity_has_every_finding():

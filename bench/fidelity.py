@@ -391,7 +391,7 @@ def choice_text(choice, chosen):
         r = choice.set_index("preset").loc[chosen]
         if r["law"] == "changed":
             return (f"Chosen: **{chosen}** ({r['settings']}): another contact law, judged on "
-                    f"all {len(FINDINGS)} findings; it keeps every finding the fastest "
+                    f"all {len(FINDINGS)} findings; it keeps every finding the "
                     f"linear preset it is held against keeps (it keeps {r['kept']}) and is "
                     f"{r['speedup_cpu']:.1f}x faster than the paper's fidelity in CPU time "
                     f"({r['common_cases']} cases run by both); its fines agree with the "

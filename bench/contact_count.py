@@ -36,7 +36,7 @@ INPUT = os.path.join(HERE, "liggghts", "in.contacts")
 NEIGHBOUR = {"every 1 check yes": ("1", "yes"), "every 1 check no": ("1", "no")}
 
 
-def liggghts(data, n, steps, every, check, dump):
+def liggghts(data, steps, every, check, dump):
     """One LIGGGHTS run of in.contacts on 1 rank: rows (step, ngran, nplain) of its thermo."""
     cmd = ["liggghts", "-in", INPUT, "-log", "none"]
     for k, v in dict(DATA=data, STEPS=steps, SKIN=0.001, EVERY=every, CHECK=check,
@@ -73,7 +73,7 @@ def main():
         for name, (every, check) in NEIGHBOUR.items():
             dump = os.path.join(os.path.abspath(args.out), f".contacts_{n}_{check}.dump")
             seen = set()
-            for step, ngran, nplain in liggghts(data, n, steps, every, check, dump):
+            for step, ngran, nplain in liggghts(data, steps, every, check, dump):
                 if step in seen:       # the setup of the next run prints its first step again
                     continue
                 seen.add(step)
@@ -88,7 +88,8 @@ def main():
                             contacts_per_ball=tp.bed_state(x, L)["contacts_per_ball"]))
         mine = tp.run_worker(types.SimpleNamespace(data=args.data, model="linear"), n,
                              "settled", "serial", 1, "file")
-        out.append(dict(code="taichi_crusher", N=n, neighbour="skin 1 mm, rebuilt when a ball has moved half of it",
+        out.append(dict(code="taichi_crusher", N=n,
+                        neighbour="skin 1 mm, rebuilt when a ball has moved half of it",
                         step=steps + tp.WARMUP, counter="Simulation.contact_count",
                         contacts_per_ball=mine["contacts_per_particle"]))
     table = pd.DataFrame(out)

@@ -335,7 +335,7 @@ def preset_choice(table, ver, lev):
     every finding that keeps the most; None while no candidate qualifies so."""
     done = table[table["finished"]]
     ref = done[done["preset"] == "paper"].set_index(["finding", "setting", "seed"])["cpu_s"]
-    rows = []
+    rows, kept = [], {}
     for preset in [p for p in PRESETS if p not in ("paper",) + RELAXATIONS]:
         mine = done[done["preset"] == preset].set_index(["finding", "setting", "seed"])["cpu_s"]
         if mine.empty:
@@ -346,12 +346,13 @@ def preset_choice(table, ver, lev):
         lost = [f"{r['finding']}: {c[6:]}" for _, r in v.iterrows()
                 for c in v.columns if c.startswith("keeps_") and c != "keeps_all" and not r[c]]
         fines = (lv["passing_8mm_within"] & lv["passing_finest_within"]) if len(lv) else []
+        kept[preset] = set(v.loc[v["keeps_all"], "finding"]) if len(v) else set()
         rows.append(dict(preset=preset, settings=", ".join(f"{k}={x}" for k, x in
                                                            PRESETS[preset].items()),
                          law="changed" if changes_law(preset) else "linear",
                          findings_judged=len(v), findings_kept=int(v["keeps_all"].sum())
                          if len(v) else 0,
-                         kept="; ".join(v.loc[v["keeps_all"], "finding"]) if len(v) else "",
+                         kept="; ".join(f for f in FINDINGS if f in kept[preset]),
                          not_kept="; ".join(lost),
                          fines_settings=len(lv), fines_within=int(np.sum(fines)),
                          fines_outside="; ".join(f"{r['finding']} {r['setting']}" for
@@ -375,9 +376,8 @@ def preset_choice(table, ver, lev):
     against = chosen if chosen is not None else (full.iloc[-1]["preset"] if len(full) else None)
     if against is not None:
         lin = choice.set_index("preset").loc[against]
-        needed = set(filter(None, lin["kept"].split("; ")))
         laws = choice[~linear & judged & (choice["speedup_cpu"] > lin["speedup_cpu"])]
-        laws = laws[[needed <= set(filter(None, k.split("; "))) for k in laws["kept"]]]
+        laws = laws[[kept[against] <= kept[p] for p in laws["preset"]]]
         if len(laws):
             chosen = laws.sort_values("speedup_cpu").iloc[-1]["preset"]
     choice["chosen"] = choice["preset"] == chosen

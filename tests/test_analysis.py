@@ -207,9 +207,8 @@ def synthetic_fidelity_table(flip=None, fines_drop=0.0, e10_flip=None, hertz=Non
     if hertz is not None:
         presets.append(("hertz_dt05", 4.0))
     for preset, cpu in presets:
-        p_flip, p_drop = (flip, fines_drop) if preset == "fast" else \
-            hertz if preset == "hertz_dt05" else (e10_flip, 0.0) if preset == "E10_dt05" \
-            else (None, 0.0)
+        p_flip, p_drop = {"fast": (flip, fines_drop), "E10_dt05": (e10_flip, 0.0),
+                          "hertz_dt05": hertz}.get(preset) or (None, 0.0)
         for k, (finding, (_, lo, hi, _)) in enumerate(fidelity.FINDINGS.items()):
             for setting in (lo, hi):
                 step = 1.0 if setting == hi else 0.0

@@ -13,6 +13,7 @@ kernel launched from the breakage pass counts as a kernel):
   freeze             relax.freeze on the host (its cycles are stepping kernels)
   store round trips  ParticleStore.to_numpy / from_numpy (fields <-> numpy)
   setup              scene.build (geometry, feed placement, fields)
+  feed top-ups       feed.top_up (choke-fed runs: placing new balls in the feed bin)
   writing tables     io.write_csv / write_yaml
   other host         the rest: the run loop, output rows, checks
 
@@ -37,7 +38,7 @@ import time
 import pandas as pd
 
 import taichi_crusher
-from taichi_crusher import breakage, crusher, engine, io, relax, scene, state
+from taichi_crusher import breakage, crusher, engine, feed, io, relax, scene, state
 from taichi_crusher import config as cfg
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -47,6 +48,7 @@ HOST_PARTS = {
     "freeze": [(relax, "freeze")],
     "store round trips": [(state.ParticleStore, "to_numpy"), (state.ParticleStore, "from_numpy")],
     "setup": [(scene, "build")],
+    "feed top-ups": [(feed, "top_up")],
     "writing tables": [(io, "write_csv"), (io, "write_yaml")],
 }
 KERNEL_PARTS = {"stepping kernels": ["advance_serial", "advance_threads", "advance_parallel"],

@@ -245,8 +245,8 @@ def verdicts(eff):
         if r["finding"] not in ref.index:
             continue
         p = ref.loc[r["finding"]]
-        if any(np.isnan(p[c]) for c in STATS) or any(np.isnan(r[c]) for c in STATS):
-            continue                 # an effect not measured yet (a setting not run)
+        if any(np.isnan(x[c]) or np.isnan(x[f"{c}_scatter"]) for x in (p, r) for c in STATS):
+            continue                 # not measured yet: a setting not run, or one seed of it
         keeps = []
         for col in STATS:
             real_p = abs(p[col]) > p[f"{col}_scatter"]

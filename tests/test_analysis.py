@@ -319,6 +319,20 @@ def test_a_candidate_that_ran_one_setting_is_not_judged_on_that_finding():
     assert name == "E10_dt05"
 
 
+def test_a_finding_whose_reference_has_one_seed_of_a_setting_waits():
+    """One seed at a setting gives no scatter: the finding is not judged for any
+    candidate (it would otherwise read as not kept) until a second seed has run."""
+    table = synthetic_fidelity_table()
+    lo = fidelity.FINDINGS["split"][1]
+    table = table[~((table["preset"] == "paper") & (table["finding"] == "split")
+                    & (table["setting"] == lo) & (table["seed"] > 1))]
+    ver = fidelity.verdicts(fidelity.effects(table))
+    assert not (ver["finding"] == "split").any()
+    assert (ver["finding"] == "css").any()
+    choice, name = fidelity.preset_choice(table, ver, fidelity.levels(table))
+    assert name is None
+
+
 reuse_cases = script("reuse_cases", ("results", "reuse_cases.py"))
 
 

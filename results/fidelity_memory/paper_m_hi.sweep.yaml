@@ -1,0 +1,10 @@
+base: ../../configs/paper.yaml
+axes:
+  breakage.weibull_modulus:
+  - 5.0
+seeds:
+- 1
+- 2
+- 3
+set:
+  numerics.kernel_mode: serial

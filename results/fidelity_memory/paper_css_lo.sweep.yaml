@@ -1,0 +1,10 @@
+base: ../../configs/paper.yaml
+axes:
+  geometry.css_mm:
+  - 12
+seeds:
+- 1
+- 2
+- 3
+set:
+  numerics.kernel_mode: serial

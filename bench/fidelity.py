@@ -237,8 +237,20 @@ def effects(table):
     return pd.DataFrame(rows)
 
 
+#: the fines statistics: under another contact law their effects are read by sign alone
+#: (keeps_law): the law changes how much fine product a setting makes, not the finding
+FINES = ("passing_8mm", "passing_finest")
+
+
 def verdicts(eff):
-    """Per candidate preset and finding: does it keep every effect of 'paper'?"""
+    """Per candidate preset and finding: does it keep every effect of 'paper'?
+
+    keeps_all, the strict reading: every statistic's effect has the reference's sign (or
+    both lie within their scatter) and a size within the two scatters summed. keeps_law,
+    the reading for a candidate of another contact law (issue 29 item 7: its fines are
+    reported, not required): P50, P80 and events as strictly; a fines effect only must not
+    contradict the reference's, that is, not lie beyond both scatters with the other
+    sign."""
     rows = []
     ref = eff[eff["preset"] == "paper"].set_index("finding")
     for _, r in eff[eff["preset"] != "paper"].iterrows():
@@ -247,16 +259,18 @@ def verdicts(eff):
         p = ref.loc[r["finding"]]
         if any(np.isnan(x[c]) or np.isnan(x[f"{c}_scatter"]) for x in (p, r) for c in STATS):
             continue                 # not measured yet: a setting not run, or one seed of it
-        keeps = []
+        keeps, law = [], []
         for col in STATS:
             real_p = abs(p[col]) > p[f"{col}_scatter"]
             real_c = abs(r[col]) > r[f"{col}_scatter"]
             same_sign = np.sign(p[col]) == np.sign(r[col]) or not (real_p or real_c)
             size = abs(r[col] - p[col]) <= p[f"{col}_scatter"] + r[f"{col}_scatter"]
             keeps.append(bool(same_sign and size))
+            contradicts = real_p and real_c and np.sign(p[col]) != np.sign(r[col])
+            law.append(not contradicts if col in FINES else keeps[-1])
         rows.append(dict(preset=r["preset"], finding=r["finding"],
                          **{f"keeps_{c}": k for c, k in zip(STATS, keeps)},
-                         keeps_all=all(keeps)))
+                         keeps_all=all(keeps), keeps_law=all(law)))
     return pd.DataFrame(rows)
 
 
@@ -330,7 +344,8 @@ def preset_choice(table, ver, lev):
     candidate that changes the law (Hertz-Mindlin, changes_law) is another physics, whose
     fines may differ from the linear law's by that physics: it is chosen over that linear
     preset when it is judged on every finding, keeps every finding the linear preset
-    keeps, and is faster (issue 29 item 7); its fines are reported, not required. While
+    keeps, and is faster (issue 29 item 7); its fines are reported, not required (its
+    findings read by verdicts' keeps_law: fines effects by sign alone). While
     no linear candidate qualifies, the law is held against the linear candidate judged on
     every finding that keeps the most; None while no candidate qualifies so."""
     done = table[table["finished"]]
@@ -344,15 +359,19 @@ def preset_choice(table, ver, lev):
         v = ver[ver["preset"] == preset] if len(ver) else ver
         lv = lev[lev["preset"] == preset] if len(lev) else lev
         lost = [f"{r['finding']}: {c[6:]}" for _, r in v.iterrows()
-                for c in v.columns if c.startswith("keeps_") and c != "keeps_all" and not r[c]]
+                for c in (f"keeps_{s}" for s in STATS) if not r[c]]
         fines = (lv["passing_8mm_within"] & lv["passing_finest_within"]) if len(lv) else []
-        kept[preset] = set(v.loc[v["keeps_all"], "finding"]) if len(v) else set()
+        # what a candidate keeps: strictly for a linear one; for another law its fines
+        # by sign alone (verdicts: keeps_law)
+        rule = "keeps_law" if changes_law(preset) else "keeps_all"
+        kept[preset] = set(v.loc[v[rule], "finding"]) if len(v) else set()
+        strict = set(v.loc[v["keeps_all"], "finding"]) if len(v) else set()
         rows.append(dict(preset=preset, settings=", ".join(f"{k}={x}" for k, x in
                                                            PRESETS[preset].items()),
                          law="changed" if changes_law(preset) else "linear",
-                         findings_judged=len(v), findings_kept=int(v["keeps_all"].sum())
-                         if len(v) else 0,
+                         findings_judged=len(v), findings_kept=len(kept[preset]),
                          kept="; ".join(f for f in FINDINGS if f in kept[preset]),
+                         kept_strictly="; ".join(f for f in FINDINGS if f in strict),
                          not_kept="; ".join(lost),
                          fines_settings=len(lv), fines_within=int(np.sum(fines)),
                          fines_outside="; ".join(f"{r['finding']} {r['setting']}" for
@@ -392,7 +411,8 @@ def choice_text(choice, chosen):
         if r["law"] == "changed":
             return (f"Chosen: **{chosen}** ({r['settings']}): another contact law, judged on "
                     f"all {len(FINDINGS)} findings; it keeps every finding the "
-                    f"linear preset it is held against keeps (it keeps {r['kept']}) and is "
+                    f"linear preset it is held against keeps (it keeps {r['kept']}, its "
+                    f"fines effects read by sign; strictly: {r['kept_strictly'] or 'none'}) and is "
                     f"{r['speedup_cpu']:.1f}x faster than the paper's fidelity in CPU time "
                     f"({r['common_cases']} cases run by both); its fines agree with the "
                     f"paper's fidelity's at {r['fines_within']} of {r['fines_settings']} settings "
@@ -591,7 +611,10 @@ jammed freeze leaves its fragments, over the strain energy their parents held wh
 
 ## Does each preset keep the paper-fidelity effect?
 
-Same sign (or both within their scatter) and sizes within the combined scatter.
+keeps_all: every effect with the same sign (or both within their scatter) and a size
+within the combined scatter. keeps_law: the same, but a fines effect (passing_8mm,
+passing_finest) need only not contradict the paper's fidelity's (not beyond both scatters
+with the other sign): the reading for a candidate of another contact law.
 
 {md(ver, list(ver.columns)) if len(ver) else 'no candidate run yet'}
 
@@ -604,8 +627,9 @@ candidate of another contact law (law: changed, Hertz-Mindlin) is other physics,
 may differ by that physics: it replaces that linear preset when it is judged on every
 finding, keeps every finding the linear preset keeps and is faster (issue 29 item 7; without
 a qualifying linear preset, against the linear candidate judged on every finding that keeps
-the most); its fines are reported, not required. speedup_cpu: the paper's CPU time over the candidate's,
-on the cases both ran.
+the most); its fines are reported, not required: its findings are read by keeps_law (kept;
+kept_strictly: by keeps_all). speedup_cpu: the paper's CPU time over the candidate's, on
+the cases both ran.
 
 {md(choice, list(choice.columns)) if len(choice) else ''}
 

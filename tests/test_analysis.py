@@ -195,12 +195,15 @@ def test_the_paper_reference_case_runs_once_for_every_finding_that_has_it():
     assert fidelity.case_folder("out", "paper", "m", "lo") == os.path.join("out", "paper_split_lo")
 
 
-def synthetic_fidelity_table(flip=None, fines_drop=0.0, e10_flip=None, hertz=None):
+def synthetic_fidelity_table(flip=None, fines_drop=0.0, e10_flip=None, hertz=None,
+                             finest=None):
     """Cases of 'paper' (CPU 100 s), 'E10_dt05' (the paper's values, CPU 10 s) and
     'fast' (CPU 5 s; the P50 effect of finding ``flip`` reversed, ``fines_drop`` points
     fewer passing 8 mm), 3 seeds per setting, small seed scatter; with ``hertz`` (flip,
     fines_drop) also 'hertz_dt05' (CPU 4 s), the same changes applied to it; ``e10_flip``
-    reverses a finding of 'E10_dt05'."""
+    reverses a finding of 'E10_dt05'. ``finest``: {preset: (finding, change)} adds change
+    to % passing the finest sieve at that finding's second setting (no effect elsewhere:
+    its seed scatter is 0.004)."""
     import pandas as pd
     rows = []
     presets = [("paper", 100.0), ("E10_dt05", 10.0), ("fast", 5.0)]
@@ -213,6 +216,8 @@ def synthetic_fidelity_table(flip=None, fines_drop=0.0, e10_flip=None, hertz=Non
             for setting in (lo, hi):
                 step = 1.0 if setting == hi else 0.0
                 sign = -1.0 if finding == p_flip else 1.0
+                f_finding, f_change = (finest or {}).get(preset, (None, 0.0))
+                fine = f_change * step if finding == f_finding else 0.0
                 for seed in (1, 2, 3):
                     jitter = 0.01 * seed
                     rows.append(dict(
@@ -220,7 +225,8 @@ def synthetic_fidelity_table(flip=None, fines_drop=0.0, e10_flip=None, hertz=Non
                         finished=True, P50_mm=14.0 + sign * (k + 1) * step + jitter,
                         P80_mm=18.0 + (k + 1) * step + jitter,
                         passing_8mm=3.0 - 0.5 * step + jitter - p_drop,
-                        passing_finest=0.1 + 0.001 * seed, events=300.0 - 50 * step + seed,
+                        passing_finest=0.1 + 0.001 * seed + fine,
+                        events=300.0 - 50 * step + seed,
                         cpu_s=cpu, wall_s=cpu))
     return pd.DataFrame(rows)
 
@@ -271,6 +277,34 @@ def test_another_contact_law_replaces_the_linear_preset_when_it_keeps_what_that_
     text = fidelity.choice_text(choice, name)
     assert text.startswith(f"Chosen: **{name}**" if name else "No linear candidate")
     assert name is None or ("another contact law" in text) == (name == "hertz_dt05")
+
+
+@pytest.mark.parametrize("hertz_finest, chosen", [
+    (None, "hertz_dt05"),           # no fines effect at the finest sieve: no contradiction
+    (("css", 0.02), "E10_dt05"),    # the opposite sign beyond both scatters: not kept
+])
+def test_another_law_s_fines_effects_are_read_by_sign_alone(hertz_finest, chosen):
+    """The paper's fidelity passes more at the finest sieve at CSS 12 mm than at 18 mm (an
+    effect beyond its scatter), E10_dt05 too, fast and Hertz not at all. fast loses css
+    (strictly read, a linear candidate); Hertz, another law, keeps it unless its own effect
+    is beyond its scatter with the other sign (keeps_law), and only so replaces E10_dt05;
+    read strictly it would not (kept_strictly)."""
+    finest = {"paper": ("css", -0.02), "E10_dt05": ("css", -0.02)}
+    if hertz_finest:
+        finest["hertz_dt05"] = hertz_finest
+    table = synthetic_fidelity_table(hertz=(None, 0.0), finest=finest)
+    eff = fidelity.effects(table)
+    ver = fidelity.verdicts(eff).set_index(["preset", "finding"])
+    assert not ver.loc[("fast", "css"), "keeps_all"]
+    assert not ver.loc[("hertz_dt05", "css"), "keeps_all"]
+    assert ver.loc[("hertz_dt05", "css"), "keeps_law"] == (hertz_finest is None)
+    choice, name = fidelity.preset_choice(table, fidelity.verdicts(eff), fidelity.levels(table))
+    assert name == chosen
+    c = choice.set_index("preset")
+    assert "css" not in c.loc["hertz_dt05", "kept_strictly"]
+    assert ("css" in c.loc["hertz_dt05", "kept"]) == (hertz_finest is None)
+    assert "css: passing_finest" in c.loc["fast", "not_kept"]
+    assert "css" not in c.loc["fast", "kept"]          # a linear candidate: read strictly
 
 
 def test_no_preset_is_chosen_before_the_paper_fidelity_has_every_finding():

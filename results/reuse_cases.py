@@ -41,17 +41,43 @@ from taichi_crusher import config as cfg, sweep  # noqa: E402
 SCHEDULING = ("kernel_mode", "threads")
 
 
-def serial_physics(data):
+def physics(data):
     """The resolved configuration without the kernel scheduling keys, as a comparable
-    string; None unless the case runs the serial kernels on the CPU throughout (auto on a
-    GPU decides by size instead)."""
+    string."""
     full = cfg.to_dict(cfg.build(cfg.CrusherConfig, data))
-    n = full["numerics"]
+    full["numerics"] = {k: v for k, v in full["numerics"].items() if k not in SCHEDULING}
+    return yaml.safe_dump(full, sort_keys=True)
+
+
+def serial_physics(data):
+    """physics(data); None unless the case runs the serial kernels on the CPU throughout
+    (auto on a GPU decides by size instead)."""
+    n = cfg.to_dict(cfg.build(cfg.CrusherConfig, data))["numerics"]
     if not (n["arch"] == "cpu" and (n["kernel_mode"] == "serial" or
                                     (n["kernel_mode"] == "auto" and n["threads"] == 1))):
         return None
-    full["numerics"] = {k: v for k, v in n.items() if k not in SCHEDULING}
-    return yaml.safe_dump(full, sort_keys=True)
+    return physics(data)
+
+
+def made_otherwise(sweep_file, out):
+    """The case folders under out whose config_resolved.yaml is not the case the sweep
+    file resolves to now (kernel scheduling aside): a sweep_resolved.yaml names the base
+    config's file, not what it holds, so a changed base (configs/fast.yaml) leaves the
+    marker as it was while every case it made is another case."""
+    sw = sweep.Sweep(sweep_file)
+    wanted = {c["case"]: c["data"] for c in sw.cases}
+    stale = []
+    for path in sorted(glob.glob(os.path.join(out, "cases", "*", "config_resolved.yaml"))):
+        case = os.path.basename(os.path.dirname(path))
+        with open(path) as fh:
+            data = yaml.safe_load(fh)
+        try:
+            same = case in wanted and physics(data) == physics(wanted[case])
+        except cfg.ConfigError:           # a case of an older configuration schema
+            same = False
+        if not same:
+            stale.append(case)
+    return stale
 
 
 def finished_cases(source):
@@ -142,7 +168,17 @@ def main(argv=None):
     p.add_argument("--jobs", type=int, default=int(os.environ.get("JOBS", "1")),
                    help="the --jobs the sweep will run with (decides its threads)")
     p.add_argument("--out", default=None)
+    p.add_argument("--check", action="store_true",
+                   help="copy nothing; exit 1, naming them, when out holds cases made from "
+                        "another configuration than the sweep file resolves to now")
     args = p.parse_args(argv)
+    if args.check:
+        out = args.out or os.path.join(HERE, args.name)
+        stale = made_otherwise(os.path.join(ROOT, "configs", "sweeps", f"{args.name}.yaml"), out)
+        if stale:
+            print(f"{os.path.relpath(out, ROOT)}: {len(stale)} cases made from another "
+                  f"configuration ({', '.join(stale[:5])}{', ...' if len(stale) > 5 else ''})")
+        raise SystemExit(1 if stale else 0)
     for source in args.source or [os.path.join(HERE, "fidelity")]:
         reuse(os.path.join(ROOT, "configs", "sweeps", f"{args.name}.yaml"), source, args.jobs,
               args.out or os.path.join(HERE, args.name))

@@ -1,8 +1,9 @@
 #!/bin/bash
 # Every paper sweep of configs/sweeps/ (5 replicate seeds each) and the quick case
 # at one commit, then results/paper_checks.md (issue 14, item 3). A sweep folder
-# made from another sweep file (fewer seeds, another base) is removed first (git
-# history keeps it); one from the same file is resumed. Refuses to start with
+# made from another sweep file (fewer seeds, another base), or whose cases are not
+# what the sweep file resolves to now (its base config changed), is removed first (git
+# history keeps it); one from the same file and configuration is resumed. Refuses to start with
 # uncommitted changes to the package or the configs, so that every README names
 # the commit that made it.   JOBS=2 bash results/run_all.sh
 set -e
@@ -18,6 +19,10 @@ sys.exit(0 if yaml.safe_load(open(sys.argv[2])) == new else 1)
 PY
   then
     echo "results/$s: made from another sweep file; removing it"
+    rm -rf "$here/results/$s"
+  elif [ -d "$here/results/$s/cases" ] && ! "$py" "$here/results/reuse_cases.py" "$s" --check; then
+    # the same sweep file over a changed base config: its cases are other cases
+    echo "results/$s: removing it"
     rm -rf "$here/results/$s"
   fi
   mkdir -p "$here/results/$s"

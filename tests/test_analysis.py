@@ -425,6 +425,35 @@ def test_a_sweep_reuses_only_the_same_case_run_serial_by_this_package(tmp_path):
     assert [(r["case"], r["package_commit"]) for r in rows] == [(cases[1]["case"], head[:7])]
 
 
+def test_a_sweep_folder_whose_base_config_changed_reads_as_made_otherwise(tmp_path):
+    """results/run_all.sh resumes a sweep folder only when its cases are the cases the
+    sweep file resolves to now: sweep_resolved.yaml names the base config's file, so a
+    changed base (another contact law in configs/fast.yaml) leaves it as it was; the
+    cases' own config_resolved.yaml tell (reuse_cases.made_otherwise), kernel scheduling
+    aside."""
+    import yaml
+    from taichi_crusher import config as cfg, sweep
+    base = tmp_path / "base.yaml"
+    base.write_text(yaml.safe_dump({"scene": "crusher", "feed": {"n": 5}}))
+    spec = tmp_path / "sw.yaml"
+    spec.write_text(yaml.safe_dump({"base": "base.yaml", "axes": {"geometry.css_mm": [12, 18]},
+                                    "seeds": [1]}))
+    out = tmp_path / "out"
+    for c in sweep.Sweep(str(spec)).cases:
+        d = out / "cases" / c["case"]
+        d.mkdir(parents=True)
+        data = cfg.to_dict(cfg.build(cfg.CrusherConfig, c["data"]))
+        data["numerics"].update(kernel_mode="serial", threads=1)
+        (d / "config_resolved.yaml").write_text(yaml.safe_dump(data))
+    assert reuse_cases.made_otherwise(str(spec), str(out)) == []
+    base.write_text(yaml.safe_dump({"scene": "crusher", "feed": {"n": 5},
+                                    "contact": {"model": "hertz_mindlin"}}))
+    assert reuse_cases.made_otherwise(str(spec), str(out)) == ["case_000", "case_001"]
+    spec.write_text(yaml.safe_dump({"base": "base.yaml", "axes": {"geometry.css_mm": [12]},
+                                    "seeds": [1], "set": {"contact.model": "linear"}}))
+    assert reuse_cases.made_otherwise(str(spec), str(out)) == ["case_001"]   # not in the sweep
+
+
 def test_the_sweep_base_is_the_preset_results_fidelity_chose():
     """configs/fast.yaml (the base of every batch sweep) is configs/paper.yaml with the
     settings of the preset that results/fidelity/preset_choice.csv chose on the findings:

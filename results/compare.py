@@ -21,6 +21,9 @@ from taichi_crusher import sweep
 from taichi_crusher.findings import FINDINGS, RANKING, rank_verdict, ranking, sized, verdict
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+#: the fidelity folder the sweeps' preset was chosen in (bench/fidelity.py): fragments at
+#: full size (relaxation memory), the one rerun of issue 30 item 5
+FIDELITY = "fidelity_memory"
 
 
 def load(name):
@@ -196,22 +199,22 @@ def ranking_lines(loaded):
     return lines + [""]
 
 
-#: per finding of results/fidelity (bench/fidelity.py, first setting -> second): the
+#: per finding of results/fidelity_memory (bench/fidelity.py, first setting -> second): the
 #: statistics judged and the paper's sign (0: the paper finds little or no effect)
 FIDELITY_CHECKS = {n: f.signs for n, f in FINDINGS.items()}
 
 
 def fidelity_lines():
     """Each finding at the paper's fidelity and with each preset candidate, from
-    results/fidelity/effects.csv, and the ranking at the paper's fidelity."""
-    path = os.path.join(HERE, "fidelity", "effects.csv")
+    results/fidelity_memory/effects.csv, and the ranking at the paper's fidelity."""
+    path = os.path.join(HERE, FIDELITY, "effects.csv")
     lines = ["## Every finding at the paper's fidelity and with each preset candidate", ""]
     if not os.path.exists(path):
-        return lines + ["(results/fidelity not run)", ""]
+        return lines + ["(results/fidelity_memory not run)", ""]
     eff = pd.read_csv(path)
-    note = staleness("fidelity")
+    note = staleness(FIDELITY)
     lines += [note, ""] if note else []
-    lines += ["From results/fidelity/effects.csv (`bench/fidelity.py`; its README has the "
+    lines += ["From results/fidelity_memory/effects.csv (`bench/fidelity.py`; its README has the "
               "command and commit): the two extreme settings of each sweep, 3 seeds, at "
               "configs/paper.yaml (E = 70 GPa, dt safety 0.2) and with each candidate preset. "
               "Effect = mean at the second setting - mean at the first; scatter = sum of the "
@@ -243,12 +246,12 @@ def fidelity_lines():
 
 
 def mechanism_lines():
-    """Where and how the balls broke at each fidelity case set (results/fidelity/mechanism.csv,
+    """Where and how the balls broke at each fidelity case set (results/fidelity_memory/mechanism.csv,
     bench/mechanism.py) and what that says about the strength findings."""
-    path = os.path.join(HERE, "fidelity", "mechanism.csv")
+    path = os.path.join(HERE, FIDELITY, "mechanism.csv")
     lines = ["## Mechanism: where and how the balls break", ""]
     if not os.path.exists(path):
-        return lines + ["(results/fidelity not run)", ""]
+        return lines + ["(results/fidelity_memory not run)", ""]
     m = pd.read_csv(path)
     cols = ["folder", "setting", "seeds", "events", "nip_pct", "one_wall_pct", "bed_pct",
             "settling_pct", "q_over_threshold_median", "q_over_threshold_gt2_pct",
@@ -256,7 +259,7 @@ def mechanism_lines():
     shown = m[[c for c in cols if c in m.columns]].copy()
     for c in shown.columns[3:]:
         shown[c] = [f"{v:.3g}" for v in shown[c]]
-    lines += ["From the events.csv of every case of results/fidelity (bench/mechanism.py): "
+    lines += ["From the events.csv of every case of results/fidelity_memory (bench/mechanism.py): "
               "shares in % of the breakages after settling (nip: touching mantle and concave; "
               "one_wall; bed: other balls only), % during settling, q at breakage over the "
               "criterion's threshold 0.9 x strength (median, % above 2), the compression a ball "
@@ -281,7 +284,7 @@ def mechanism_lines():
                   f"the gap lets through; an effect of strength on P50 and P80 would need a "
                   f"compression comparable to the stroke: a strength-to-stiffness ratio "
                   f"sigma / E about {1 / max(need_max, 1e-12):.0f} times the largest here.", ""]
-    lines += stiffness_lines(m, os.path.join(HERE, "fidelity", "mechanism_events.csv"))
+    lines += stiffness_lines(m, os.path.join(HERE, FIDELITY, "mechanism_events.csv"))
     return lines
 
 
@@ -322,14 +325,14 @@ def plain_verdict(row, checks):
 
 def summary_lines(eff, mech=None, notes=()):
     """The plain account at the top of paper_checks.md: each finding at the paper's
-    fidelity (results/fidelity, preset paper), judged on sizes, fines and events; notes:
+    fidelity (results/fidelity_memory, preset paper), judged on sizes, fines and events; notes:
     sentences from the sweeps' sections that qualify a verdict."""
     lines = ["## Which findings this model reproduces", ""]
     paper = eff[eff["preset"] == "paper"].set_index("finding") if eff is not None else None
     if paper is None or paper.empty:
-        return lines + ["(results/fidelity has no case set at the paper's fidelity)", ""]
+        return lines + ["(results/fidelity_memory has no case set at the paper's fidelity)", ""]
     lines += ["At the paper's fidelity (configs/paper.yaml: E = 70 GPa, dt safety 0.2), the two "
-              "extreme settings of each sweep (results/fidelity/effects.csv; seeds: finished "
+              "extreme settings of each sweep (results/fidelity_memory/effects.csv; seeds: finished "
               "seeds at each setting). Effect (scatter) per statistic; a statistic counts when "
               "it moves in the paper's direction (for events: more breakage where the paper's "
               "product is finer) beyond the scatter; for m, when it does not move beyond it.", "",
@@ -452,9 +455,9 @@ def split_shape_lines(psd):
 
 def split_pieces_sentence(oss):
     """Why the split curves part above 6 mm: the pieces one split makes of the median
-    ball broken in the nip (results/fidelity/mechanism_events.csv), by mass fraction;
+    ball broken in the nip (results/fidelity_memory/mechanism_events.csv), by mass fraction;
     oss: the open side setting the sweep measured (mm)."""
-    path = os.path.join(HERE, "fidelity", "mechanism_events.csv")
+    path = os.path.join(HERE, FIDELITY, "mechanism_events.csv")
     if not os.path.exists(path):
         return ""
     e = pd.read_csv(path, low_memory=False)
@@ -464,7 +467,7 @@ def split_pieces_sentence(oss):
     d = float(e["diameter_mm"].median())
     triple = ", ".join(f"{d * f ** (1 / 3):.1f}" for f in (0.6, 0.3, 0.1))
     return (f" One split of the median ball broken in the nip ({d:.1f} mm, over every "
-            f"results/fidelity case set) gives pieces of {triple} mm when triple and two of "
+            f"results/fidelity_memory case set) gives pieces of {triple} mm when triple and two of "
             f"{d * 0.5 ** (1 / 3):.1f} mm when equal: the triple split puts mass below 13 mm at "
             f"once, while the equal split's pieces need a second breakage to get there "
             f"(the open side setting measured in the split sweep is {oss:.1f} mm, so pieces of "
@@ -472,12 +475,12 @@ def split_pieces_sentence(oss):
 
 
 def freeze_note(path):
-    """One sentence on the paper's freeze from results/fidelity/freeze_cases.csv, or None."""
+    """One sentence on the paper's freeze from results/fidelity_memory/freeze_cases.csv, or None."""
     if not os.path.exists(path):
         return None
     t = pd.read_csv(path)
     casc = t[t["outcome"] == "cascade"]
-    text = (f"sigma0, b and m with the paper's freeze (results/fidelity, section The paper's "
+    text = (f"sigma0, b and m with the paper's freeze (results/fidelity_memory, section The paper's "
             f"freeze): {len(casc)} of {len(t)} cases ({t['set'].nunique()} settings) ended in "
             f"a breakage cascade")
     if len(casc):
@@ -552,9 +555,9 @@ def main():
     lines.extend(ranking_lines({name: load(name) for _, name, *_ in PAPER_RANKING}))
     lines.extend(fidelity_lines())
     lines.extend(mechanism_lines())
-    eff_path = os.path.join(HERE, "fidelity", "effects.csv")
-    mech_path = os.path.join(HERE, "fidelity", "mechanism.csv")
-    note = freeze_note(os.path.join(HERE, "fidelity", "freeze_cases.csv"))
+    eff_path = os.path.join(HERE, FIDELITY, "effects.csv")
+    mech_path = os.path.join(HERE, FIDELITY, "mechanism.csv")
+    note = freeze_note(os.path.join(HERE, FIDELITY, "freeze_cases.csv"))
     notes += [note] if note else []
     lines[at:at] = summary_lines(pd.read_csv(eff_path) if os.path.exists(eff_path) else None,
                                  pd.read_csv(mech_path) if os.path.exists(mech_path) else None,

@@ -1,9 +1,9 @@
-"""Fill a sweep's output folder with the cases results/fidelity has already run.
+"""Fill a sweep's output folder with the cases results/fidelity_memory has already run.
 
-    python results/reuse_cases.py css --jobs 2       (results/css from results/fidelity)
+    python results/reuse_cases.py css --jobs 2       (results/css from results/fidelity_memory)
 
 A case of configs/sweeps/<name>.yaml is the same case as a finished case of
-results/fidelity when their resolved configurations agree on every key but how the
+results/fidelity_memory when their resolved configurations agree on every key but how the
 kernels are scheduled (numerics.kernel_mode, numerics.threads), and both run the
 serial kernels: the fidelity cases run kernel_mode serial, and a sweep case runs
 serial when its mode is serial, or auto with one thread per process (``--jobs`` as
@@ -164,7 +164,7 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("name", help="sweep name: configs/sweeps/<name>.yaml -> results/<name>")
     p.add_argument("--source", action="append",
-                   help="a folder of finished cases (default results/fidelity); repeatable")
+                   help="a folder of finished cases (default results/fidelity_memory); repeatable")
     p.add_argument("--jobs", type=int, default=int(os.environ.get("JOBS", "1")),
                    help="the --jobs the sweep will run with (decides its threads)")
     p.add_argument("--out", default=None)
@@ -179,7 +179,7 @@ def main(argv=None):
             print(f"{os.path.relpath(out, ROOT)}: {len(stale)} cases made from another "
                   f"configuration ({', '.join(stale[:5])}{', ...' if len(stale) > 5 else ''})")
         raise SystemExit(1 if stale else 0)
-    for source in args.source or [os.path.join(HERE, "fidelity")]:
+    for source in args.source or [os.path.join(HERE, "fidelity_memory")]:
         reuse(os.path.join(ROOT, "configs", "sweeps", f"{args.name}.yaml"), source, args.jobs,
               args.out or os.path.join(HERE, args.name))
 

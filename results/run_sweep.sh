@@ -4,7 +4,7 @@
 #   bash results/run_sweep.sh css        (configs/sweeps/css.yaml -> results/css/)
 # RERUN_NOTE="why" bash results/run_sweep.sh css: resume a sweep whose failed case
 # folders were removed, appending a record of that to its README.
-# Cases that results/fidelity has already run with this package (the same configuration,
+# Cases that results/fidelity_memory has already run with this package (the same configuration,
 # serial kernels) are copied in first (results/reuse_cases.py; REUSE=0: none). That
 # needs JOBS = the number of cores (one thread per case); results/run_all.sh sets it.
 set -e
@@ -17,7 +17,7 @@ commit=$(git -C "$here" rev-parse --short HEAD)
 dirty=$(git -C "$here" status --porcelain -- taichi_crusher configs | wc -l)
 if [ "${REUSE:-1}" != 0 ]; then
   mkdir -p "$out"
-  # REUSE_SOURCES="results/fidelity results/sigma0_5seeds": where to look (default fidelity)
+  # REUSE_SOURCES="results/fidelity_memory results/other": where to look (default fidelity_memory)
   sources=()
   for s in $REUSE_SOURCES; do sources+=(--source "$here/$s"); done
   "$py" "$here/results/reuse_cases.py" "$name" --jobs "$jobs" --out "$out" "${sources[@]}"
@@ -56,7 +56,7 @@ fi
   if [ -f "$out/reused.csv" ]; then
     echo
     echo "$(($(wc -l < "$out/reused.csv") - 1)) of the cases were run before, with the same configuration and package (serial"
-    echo "kernels), by $(echo ${REUSE_SOURCES:-results/fidelity} | sed 's/ /, /g'), and were copied in rather than run again:"
+    echo "kernels), by $(echo ${REUSE_SOURCES:-results/fidelity_memory} | sed 's/ /, /g'), and were copied in rather than run again:"
     echo "reused.csv lists them and their source (a case from a folder of single cases has that"
     echo "case's run.md: how, machine, wall and CPU time). Their wall and CPU times are in their"
     echo "own summary.csv rows; the sweep's wall time above covers the other cases."

@@ -456,13 +456,13 @@ def test_a_sweep_folder_whose_base_config_changed_reads_as_made_otherwise(tmp_pa
 
 def test_the_sweep_base_is_the_preset_results_fidelity_chose():
     """configs/fast.yaml (the base of every batch sweep) is configs/paper.yaml with the
-    settings of the preset that results/fidelity/preset_choice.csv chose on the findings:
+    settings of the preset that results/fidelity_memory/preset_choice.csv chose on the findings:
     the shipped config and the shipped evidence for it agree."""
     import pandas as pd
     accuracy = script("accuracy", ("bench", "accuracy.py"))
-    choice = pd.read_csv(os.path.join(ROOT, "results", "fidelity", "preset_choice.csv"))
+    choice = pd.read_csv(os.path.join(ROOT, "results", "fidelity_memory", "preset_choice.csv"))
     chosen = choice.loc[choice["chosen"].astype(bool), "preset"].tolist()
-    assert len(chosen) == 1, "results/fidelity chose no preset"
+    assert len(chosen) == 1, "results/fidelity_memory chose no preset"
     assert accuracy.fast_preset_line(chosen[0]).endswith(": the chosen one.")
     assert not accuracy.fast_preset_line(None).startswith("configs/fast.yaml is none")
 

@@ -170,6 +170,7 @@ PHYSICAL = st.fixed_dictionaries({
     "breakage.relaxation": st.sampled_from(["memory", "expand", "inscribed", "grow", "freeze",
                                                     "none"]),
     "breakage.split": st.sampled_from(["triple", "equal"]),
+    "contact.model": st.sampled_from(["linear", "hertz_mindlin"]),
     "breakage.sigma0_ref_mpa": st.floats(0.3, 30), "numerics.dt_safety": st.floats(0.05, 1.0),
     "numerics.max_speed_m_s": st.floats(0.5, 50),
 })
@@ -182,7 +183,8 @@ PHYSICAL = st.fixed_dictionaries({
 def test_random_valid_runs_complete_or_stop_with_a_diagnostic(values, d_span, capsys):
     """Short crusher runs (0.05 s settling, 0.25 s of mantle motion: the feed
     falls into the chamber, soft rock breaks) of random valid settings, dt safety
-    up to 1 (the stability limit), every relaxation, and speed bounds from 0.5
+    up to 1 (the stability limit), every relaxation, both contact laws (the freeze
+    under the linear law, the only one it takes), and speed bounds from 0.5
     m/s (below a ball's falling speed, so some runs stop):
     `taichi-crusher run` exits 0 with the mass balance closed to 1e-12, or 1 with
     one 'error: ...' line naming the cause; a run stopped by the engine names
@@ -191,6 +193,8 @@ def test_random_valid_runs_complete_or_stop_with_a_diagnostic(values, d_span, ca
     data = copy.deepcopy(QUICK)
     values = dict(values)
     values["feed.d_max_mm"] = values["feed.d_min_mm"] + d_span
+    if values["breakage.relaxation"] == "freeze":
+        values["contact.model"] = "linear"      # the freeze softens linear springs only
     values.update({"settle.max_time_s": 0.05, "stop.time_s": 0.25, "output.every_s": 0.05})
     for key, value in values.items():
         data = with_key(data, key, value)

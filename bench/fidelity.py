@@ -9,10 +9,12 @@ preset's E = 5 GPa, dt 0.5); the strength findings also with the paper's freeze
 second setting (means over seeds); it counts only when it exceeds the combined
 seed range (range at the first setting + range at the second). A preset keeps a
 finding when every effect has the same sign as at the paper's fidelity, or both
-are within their scatter, and the sizes agree within the combined ranges.
+are within their scatter, and the sizes agree within the combined ranges; a
+candidate of another contact law (Hertz-Mindlin) need only not contradict the
+paper's fidelity's fines effects in sign (verdicts: keeps_law).
 
-    python bench/fidelity.py --out results/fidelity --jobs 2
-    python bench/fidelity.py --out results/fidelity --presets paper fast --findings css
+    python bench/fidelity.py --out results/fidelity_memory --jobs 2
+    python bench/fidelity.py --out results/fidelity_memory --presets paper fast --findings css
 
 Each setting of each finding and preset is its own case set (folder
 <preset>_<finding>_lo or _hi), so that two processes can share the work
@@ -628,8 +630,8 @@ may differ by that physics: it replaces that linear preset when it is judged on 
 finding, keeps every finding the linear preset keeps and is faster (issue 29 item 7; without
 a qualifying linear preset, against the linear candidate judged on every finding that keeps
 the most); its fines are reported, not required: its findings are read by keeps_law (kept;
-kept_strictly: by keeps_all). speedup_cpu: the paper's CPU time over the candidate's, on
-the cases both ran.
+kept_strictly: by keeps_all). not_kept: the statistics each finding loses by the strict
+reading. speedup_cpu: the paper's CPU time over the candidate's, on the cases both ran.
 
 {md(choice, list(choice.columns)) if len(choice) else ''}
 

@@ -1,4 +1,4 @@
-# sweep ../results/fidelity_memory/E70_dt05_css_lo.sweep.yaml (base /work/wR3/results/fidelity_memory/../../configs/paper.yaml); rerun with taichi-crusher sweep --resume
+# sweep ../results/fidelity_memory/E70_dt05_css_lo.sweep.yaml (base /work/main/results/fidelity_memory/../../configs/paper.yaml); rerun with taichi-crusher sweep --resume
 sweep:
   base: ../../configs/paper.yaml
   mode: product

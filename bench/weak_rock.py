@@ -1,7 +1,8 @@
 """What a sweep case costs as it runs: one case of a sweep, its cost logged against
 simulated time, stopped after a CPU budget (issue 14: the paper's weakest rock,
 sigma0 = 0.8 MPa, bench/weak_rock.yaml, which breaks into thousands of fragments and
-which configs/sweeps/sigma0.yaml therefore leaves out).
+which the linear sweep preset therefore left out of configs/sweeps/sigma0.yaml; under
+Hertz-Mindlin, the preset since the one rerun, the sweep runs it).
 
     python bench/weak_rock.py bench/weak_rock.yaml case_000 --cpu-s 3600
 

@@ -365,7 +365,7 @@ def main():
         e_soft=youngs_gpa(os.path.join(out, "speed"))))
     lines += ["## The choke preset's stiffness", "",
               "configs/choke.yaml runs at a softer rock than the batch sweeps "
-              "(configs/fast.yaml, chosen in results/fidelity on every finding). "
+              "(configs/fast.yaml, chosen in results/fidelity_memory on every finding). "
               "configs/sweeps/choke_stiffness.yaml runs the speed sweep's two extreme speeds "
               "at the batch sweeps' E (seed 1) to measure what the softer rock changes. Each "
               "line: the stiff value against the soft seeds' mean [min, max]; DIFFERS where it "

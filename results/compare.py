@@ -177,7 +177,7 @@ def ranking_lines(loaded):
              "The paper: 'size effect factor b has the greatest influence to the product size "
              "distribution and Weibull modulus m has the least'. Effect of each parameter: the "
              "change between the extreme settings of its sweep (b -0.5 / -1.7, sigma0 10 / 80 "
-             "MPa, as at the paper's fidelity: the sweep has no 0.8 MPa, see its section; "
+             "MPa, as at the paper's fidelity; "
              "m 2.65 / 5), in absolute value; psd_shift_pct: the largest difference in % "
              "passing over the sieves. Scatter in brackets (sum of the two settings' seed "
              "ranges). Reproduced when each step of the order exceeds the two scatters.", ""]

@@ -266,8 +266,7 @@ def test_each_finding_is_a_shipped_sweep_over_its_key_with_both_extremes(name):
     """taichi_crusher/findings.py lists the paper's findings once: each names the key its
     sweep varies and the two settings compared; the shipped sweep must vary that key over
     both settings (bench/fidelity.py runs them at the paper's fidelity, results/compare.py
-    judges the sweep), and every statement the sweep is judged on names settings it runs
-    (sigma0's 0.8 MPa is the one the sweep cannot afford, configs/sweeps/sigma0.yaml)."""
+    judges the sweep), and every statement the sweep is judged on names settings it runs."""
     from taichi_crusher import findings, sweep
     f = findings.FINDINGS[name]
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -277,4 +276,4 @@ def test_each_finding_is_a_shipped_sweep_over_its_key_with_both_extremes(name):
     stats = {"P50_mm", "P80_mm", "events", "passing_8mm", "passing_finest"}
     assert {stat for stat, _ in f.signs} <= stats and {sign for _, sign in f.signs} <= {-1, 0, 1}
     for text, stat, a, b, sign in f.checks:
-        assert {a, b} - {0.8 if name == "sigma0" else None} <= values, text
+        assert {a, b} <= values, text

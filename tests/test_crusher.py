@@ -223,8 +223,9 @@ def test_crusher_walls_push_balls_into_the_chamber(name, depth):
 
 @pytest.mark.stress
 def test_weakest_rock_runs_to_completion(tmp_path):
-    """The paper's case with sigma0 = 0.8 MPa (its weakest rock; the fast preset
-    of configs/fast.yaml, its relaxation) runs to the end without error: massive breakage,
+    """The paper's case with sigma0 = 0.8 MPa (its weakest rock; the sweep preset
+    of configs/fast.yaml, Hertz-Mindlin) runs to the end without error: more breakage
+    events than 1.5 per fed ball (410-467 over 5 seeds in results/sigma0, 200 fed),
     feed = product + retained to round-off, nothing larger than the OSS leaves."""
     conf = cfg.load_run_config(os.path.join(os.path.dirname(__file__), "..", "configs",
                                             "fast.yaml"))
@@ -233,7 +234,7 @@ def test_weakest_rock_runs_to_completion(tmp_path):
                                                       "sigma0_ref_mpa": 0.8}})
     s = crusher.run(conf, str(tmp_path), progress=lambda m: None)
     assert not str(s["stop_reason"]).startswith("error")
-    assert s["breakage_events"] > 1.5 * conf.feed.n   # Hertz: 345-394 over 5 seeds, 200 fed
+    assert s["breakage_events"] > 1.5 * conf.feed.n
     assert abs(s["mass_balance_error"]) <= 1e-12
     prod = pd.read_csv(tmp_path / "product.csv")
     assert prod["diameter_mm"].max() < s["oss_measured_mm"] + 0.5     # + elastic overlap

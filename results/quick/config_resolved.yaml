@@ -35,7 +35,7 @@ contact:
   wall_friction: 0.37
   wall_stiffness: 10000000000000.0
   local_damping: 0.0
-  model: linear
+  model: hertz_mindlin
   wall_youngs_modulus_gpa: 210.0
   wall_poisson_ratio: 0.3
   reference_speed_m_s: 5.0

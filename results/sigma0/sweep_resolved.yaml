@@ -4,6 +4,7 @@ sweep:
   mode: product
   axes:
     breakage.sigma0_ref_mpa:
+    - 0.8
     - 10
     - 20
     - 80
@@ -17,46 +18,61 @@ sweep:
 cases:
 - case: case_000
   seed: 1
-  breakage.sigma0_ref_mpa: 10
+  breakage.sigma0_ref_mpa: 0.8
 - case: case_001
   seed: 2
-  breakage.sigma0_ref_mpa: 10
+  breakage.sigma0_ref_mpa: 0.8
 - case: case_002
   seed: 3
-  breakage.sigma0_ref_mpa: 10
+  breakage.sigma0_ref_mpa: 0.8
 - case: case_003
   seed: 4
-  breakage.sigma0_ref_mpa: 10
+  breakage.sigma0_ref_mpa: 0.8
 - case: case_004
   seed: 5
-  breakage.sigma0_ref_mpa: 10
+  breakage.sigma0_ref_mpa: 0.8
 - case: case_005
   seed: 1
-  breakage.sigma0_ref_mpa: 20
+  breakage.sigma0_ref_mpa: 10
 - case: case_006
   seed: 2
-  breakage.sigma0_ref_mpa: 20
+  breakage.sigma0_ref_mpa: 10
 - case: case_007
   seed: 3
-  breakage.sigma0_ref_mpa: 20
+  breakage.sigma0_ref_mpa: 10
 - case: case_008
   seed: 4
-  breakage.sigma0_ref_mpa: 20
+  breakage.sigma0_ref_mpa: 10
 - case: case_009
   seed: 5
-  breakage.sigma0_ref_mpa: 20
+  breakage.sigma0_ref_mpa: 10
 - case: case_010
   seed: 1
-  breakage.sigma0_ref_mpa: 80
+  breakage.sigma0_ref_mpa: 20
 - case: case_011
   seed: 2
-  breakage.sigma0_ref_mpa: 80
+  breakage.sigma0_ref_mpa: 20
 - case: case_012
   seed: 3
-  breakage.sigma0_ref_mpa: 80
+  breakage.sigma0_ref_mpa: 20
 - case: case_013
   seed: 4
-  breakage.sigma0_ref_mpa: 80
+  breakage.sigma0_ref_mpa: 20
 - case: case_014
+  seed: 5
+  breakage.sigma0_ref_mpa: 20
+- case: case_015
+  seed: 1
+  breakage.sigma0_ref_mpa: 80
+- case: case_016
+  seed: 2
+  breakage.sigma0_ref_mpa: 80
+- case: case_017
+  seed: 3
+  breakage.sigma0_ref_mpa: 80
+- case: case_018
+  seed: 4
+  breakage.sigma0_ref_mpa: 80
+- case: case_019
   seed: 5
   breakage.sigma0_ref_mpa: 80

@@ -1,4 +1,4 @@
-# sweep /tmp/runs/sweeps/configs/sweeps/speed.yaml (base /tmp/runs/sweeps/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
+# sweep /work/main/configs/sweeps/speed.yaml (base /work/main/configs/sweeps/../fast.yaml); rerun with taichi-crusher sweep --resume
 sweep:
   base: ../fast.yaml
   mode: product

@@ -19,8 +19,11 @@ paper's fidelity's fines effects in sign (verdicts: keeps_law).
 Each setting of each finding and preset is its own case set (folder
 <preset>_<finding>_lo or _hi), so that two processes can share the work
 (--settings lo / hi); every case goes through the sweep runner (--resume is
-implied: rerun the same command to finish an interrupted table). Writes effects.csv, cases.csv and a
-README generated from them into --out.
+implied: rerun the same command to finish an interrupted table). --compare-only
+writes effects.csv, cases.csv and a README generated from them into --out, over the
+presets it names (a run writes them too with --tables: a run of one preset's case
+sets would otherwise replace tables made over several, and the README's package
+commit that results/reuse_cases.py reads).
 """
 import argparse
 import functools
@@ -495,6 +498,9 @@ def main():
                         "mass at the paper's fidelity)")
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--compare-only", action="store_true")
+    p.add_argument("--tables", action="store_true",
+                   help="after running, write the tables over the presets run (--compare-only "
+                        "writes them without running)")
     p.add_argument("--reference", default=None, metavar="EFFECTS.csv",
                    help="another folder's effects.csv: the 'paper' rows (the paper's fidelity) "
                         "of the cases.csv beside it join this one's cases for the comparisons, "
@@ -510,6 +516,10 @@ def main():
         for preset, finding, which in plan:
             run_case_set(preset, finding, which, args.seeds, args.out, args.jobs)
             print(f"{preset} {finding} {which}: done", flush=True)
+        if not args.tables:
+            print(f"tables not written: python {os.path.relpath(__file__)} --out {args.out} "
+                  f"--presets ... --compare-only --runs-commit <commit>")
+            return
     done = [(pr, f, w) for pr, f, w in plan
             if os.path.exists(os.path.join(case_folder(args.out, pr, f, w), "sweep_resolved.yaml"))
             and len(mechanism.finished_cases(case_folder(args.out, pr, f, w))[0])]

@@ -39,6 +39,8 @@ sys.path.insert(0, ROOT)
 from taichi_crusher import config as cfg, sweep  # noqa: E402
 
 SCHEDULING = ("kernel_mode", "threads")
+#: --check's exit status for a folder made otherwise (1 is Python's for a traceback)
+STALE = 3
 
 
 def physics(data):
@@ -169,8 +171,9 @@ def main(argv=None):
                    help="the --jobs the sweep will run with (decides its threads)")
     p.add_argument("--out", default=None)
     p.add_argument("--check", action="store_true",
-                   help="copy nothing; exit 1, naming them, when out holds cases made from "
-                        "another configuration than the sweep file resolves to now")
+                   help="copy nothing; exit 3, naming them, when out holds cases made from "
+                        "another configuration than the sweep file resolves to now (any "
+                        "other failure exits otherwise)")
     args = p.parse_args(argv)
     if args.check:
         out = args.out or os.path.join(HERE, args.name)
@@ -178,7 +181,7 @@ def main(argv=None):
         if stale:
             print(f"{os.path.relpath(out, ROOT)}: {len(stale)} cases made from another "
                   f"configuration ({', '.join(stale[:5])}{', ...' if len(stale) > 5 else ''})")
-        raise SystemExit(1 if stale else 0)
+        raise SystemExit(STALE if stale else 0)
     for source in args.source or [os.path.join(HERE, "fidelity_memory")]:
         reuse(os.path.join(ROOT, "configs", "sweeps", f"{args.name}.yaml"), source, args.jobs,
               args.out or os.path.join(HERE, args.name))

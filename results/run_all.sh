@@ -10,21 +10,29 @@ set -e
 . "$(dirname "$0")/committed.sh"
 export JOBS=${JOBS:-2}
 for s in ${SWEEPS:-css speed split sigma0 size_exponent weibull_modulus}; do
+  # exit status 3: made otherwise (anything else but 0, a failure, stops the script
+  # before it removes a folder)
   marker=$here/results/$s/sweep_resolved.yaml
-  if [ -f "$marker" ] && ! "$py" - "$here/configs/sweeps/$s.yaml" "$marker" <<'PY'
+  status=0
+  if [ -f "$marker" ]; then
+    "$py" - "$here/configs/sweeps/$s.yaml" "$marker" <<'PY' || status=$?
 import sys, yaml
 from taichi_crusher import sweep
 new = yaml.safe_load(yaml.safe_dump(sweep.Sweep(sys.argv[1]).resolved(), sort_keys=False))
-sys.exit(0 if yaml.safe_load(open(sys.argv[2])) == new else 1)
+sys.exit(0 if yaml.safe_load(open(sys.argv[2])) == new else 3)
 PY
-  then
-    echo "results/$s: made from another sweep file; removing it"
-    rm -rf "$here/results/$s"
-  elif [ -d "$here/results/$s/cases" ] && ! "$py" "$here/results/reuse_cases.py" "$s" --check; then
-    # the same sweep file over a changed base config: its cases are other cases
-    echo "results/$s: removing it"
-    rm -rf "$here/results/$s"
+    [ "$status" = 3 ] && echo "results/$s: made from another sweep file; removing it"
   fi
+  if [ "$status" = 0 ] && [ -d "$here/results/$s/cases" ]; then
+    # the same sweep file over a changed base config: its cases are other cases
+    "$py" "$here/results/reuse_cases.py" "$s" --check || status=$?
+    [ "$status" = 3 ] && echo "results/$s: removing it"
+  fi
+  case $status in
+    0) ;;
+    3) rm -rf "$here/results/$s" ;;
+    *) echo "results/$s: the check failed (exit status $status); nothing removed" >&2; exit "$status" ;;
+  esac
   mkdir -p "$here/results/$s"
   bash "$here/results/run_sweep.sh" "$s"
 done

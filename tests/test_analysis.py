@@ -307,6 +307,23 @@ def test_another_law_s_fines_effects_are_read_by_sign_alone(hertz_finest, chosen
     assert "css" not in c.loc["fast", "kept"]          # a linear candidate: read strictly
 
 
+def test_a_fidelity_run_leaves_the_tables_of_the_folder_as_they_were(tmp_path, monkeypatch,
+                                                                      capsys):
+    """A run of one preset's case sets must not replace the tables (and the README naming
+    the package commit that results/reuse_cases.py reads) made over every preset by
+    --compare-only: without --tables a run writes none."""
+    ran = []
+    monkeypatch.setattr(fidelity, "run_case_set", lambda *a: ran.append(a[:3]))
+    (tmp_path / "README.md").write_text("The cases ran with the package at commit abc1234; ")
+    monkeypatch.setattr(sys, "argv", ["fidelity.py", "--out", str(tmp_path), "--presets",
+                                      "hertz_dt05", "--findings", "css"])
+    fidelity.main()
+    assert ran == [("hertz_dt05", "css", "lo"), ("hertz_dt05", "css", "hi")]
+    assert (tmp_path / "README.md").read_text().startswith("The cases ran with the package")
+    assert sorted(os.listdir(tmp_path)) == ["README.md"]
+    assert "--compare-only" in capsys.readouterr().out
+
+
 def test_no_preset_is_chosen_before_the_paper_fidelity_has_every_finding():
     table = synthetic_fidelity_table()
     table = table[~((table["preset"] == "paper") & (table["finding"] == "m"))]
@@ -452,6 +469,26 @@ def test_a_sweep_folder_whose_base_config_changed_reads_as_made_otherwise(tmp_pa
     spec.write_text(yaml.safe_dump({"base": "base.yaml", "axes": {"geometry.css_mm": [12]},
                                     "seeds": [1], "set": {"contact.model": "linear"}}))
     assert reuse_cases.made_otherwise(str(spec), str(out)) == ["case_001"]   # not in the sweep
+
+
+def test_the_stale_check_exits_3_only_for_a_folder_made_otherwise(tmp_path):
+    """run_all.sh removes a sweep folder on --check's exit status 3 alone (a traceback
+    exits 1 and must not remove a folder of finished cases)."""
+    import yaml
+    from taichi_crusher import config as cfg, sweep
+    case = sweep.Sweep(os.path.join(ROOT, "configs", "sweeps", "css.yaml")).cases[0]
+    d = tmp_path / "cases" / case["case"]
+    d.mkdir(parents=True)
+    data = cfg.to_dict(cfg.build(cfg.CrusherConfig, case["data"]))
+    (d / "config_resolved.yaml").write_text(yaml.safe_dump(data))
+    for expected in (0, reuse_cases.STALE):
+        with pytest.raises(SystemExit) as done:
+            reuse_cases.main(["css", "--check", "--out", str(tmp_path)])
+        assert done.value.code == expected
+        data["contact"]["model"] = "linear" if data["contact"]["model"] != "linear" else \
+            "hertz_mindlin"
+        (d / "config_resolved.yaml").write_text(yaml.safe_dump(data))
+    assert reuse_cases.STALE not in (0, 1)
 
 
 def test_the_sweep_base_is_the_preset_results_fidelity_chose():

@@ -17,7 +17,7 @@ end=$(date +%s)
   echo "Commit: $commit. Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), CPU backend."
   echo "Wall time: $((end - start)) s (including Taichi's kernel compilation)."
   echo
-  echo "Settings: configs/quick.yaml (the paper's chamber and feed, breakage on; $("$py" -c "from taichi_crusher import config as c; n = c.load_run_config('$here/configs/quick.yaml'); print(f'E = {n.material.youngs_modulus_gpa:g} GPa, dt safety {n.numerics.dt_safety:g}')" | grep -v '^\[Taichi\]'))."
+  echo "Settings: configs/quick.yaml (the paper's chamber and feed, breakage on; $("$py" -c "from taichi_crusher import config as c; n = c.load_run_config('$here/configs/quick.yaml'); print(f'contact law {n.contact.model}, E = {n.material.youngs_modulus_gpa:g} GPa, dt safety {n.numerics.dt_safety:g}, relaxation {n.breakage.relaxation}')" | grep -v '^\[Taichi\]'))."
   echo
   echo "| summary.csv | value |"
   echo "|---|---|"

@@ -100,6 +100,18 @@ ABOUT = """configs/paper.yaml (its full fidelity: E = 70 GPa, dt 0.2 of the crit
 `contact.model` linear and hertz_mindlin (nu 0.25, steel walls 210 GPa / 0.3), seeds 1-5."""
 
 
+def left_out(cases, by):
+    """The README's line on the cases the statistics leave out (not 'all feed exited')."""
+    left = cases[cases.stop_reason != "all feed exited"]
+    if left.empty:
+        return "Every case ended with all feed exited."
+    return ("Left out of the statistics (a stop other than all feed exited; contact_law_cases.csv "
+            "has them): " + "; ".join(
+                f"{r['case']} ({by} {r[by]}, seed {r['seed']}): {r['stop_reason']}, "
+                f"{1e3 * r['retained_mass_kg']:.1f} g of {r['feed_mass_kg']:.2f} kg fed retained"
+                for _, r in left.iterrows()) + ".")
+
+
 def write_readme(folder, stats, cases, commit, sweep_file, by, about):
     from throughput import machine
     text = f"""# {os.path.basename(os.path.normpath(folder))}: {by} side by side
@@ -110,6 +122,7 @@ of CPU over {len(cases)} cases), then `python bench/contact_law.py {folder} --re
 --by {by}`. {about or ABOUT}
 bond_kwh_t: Bond's law for the run's own F80 and P80, Wi = {WI:g} kWh/t (granite);
 ratio_to_bond: the mantle's kWh/t over it. dt_s: the last step of the run.
+{left_out(cases, by)}
 
 {markdown(stats, COLUMNS)}
 

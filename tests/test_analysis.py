@@ -672,3 +672,20 @@ def test_a_paper_setting_left_out_for_its_cost_is_reported_from_its_logged_run(t
     assert "after 1400 s of CPU simulated 0.140 s" in text
     assert "the 200 fed balls had become 4066 after 1933 breakage events" in text
     assert "fallen 20x" in text and "simulated 1.40-1.60 s each" in text
+
+
+def test_the_contact_law_readme_names_each_case_left_out_of_its_statistics():
+    """bench/contact_law.py's statistics take the cases whose feed all exited; a case that
+    stopped otherwise (a chamber choked on one fragment) is named in the README with what
+    it retained, not dropped in silence."""
+    import pandas as pd
+    contact_law = script("contact_law", ("bench", "contact_law.py"))
+    cases = pd.DataFrame([
+        dict(case="case_000", model="linear", seed=1, stop_reason="all feed exited",
+             retained_mass_kg=0.0, feed_mass_kg=2.86),
+        dict(case="case_001", model="hertz_mindlin", seed=3, stop_reason="choked chamber",
+             retained_mass_kg=0.0017, feed_mass_kg=2.86)])
+    line = contact_law.left_out(cases, "model")
+    assert "case_001 (model hertz_mindlin, seed 3): choked chamber, 1.7 g of 2.86 kg" in line
+    assert "case_000" not in line
+    assert contact_law.left_out(cases.iloc[:1], "model").startswith("Every case ended")

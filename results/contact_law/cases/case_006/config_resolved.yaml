@@ -48,7 +48,7 @@ breakage:
   size_exponent_b: -1.1
   weibull_modulus: 2.65
   d_min_mm: 4.0
-  relaxation: expand
+  relaxation: memory
   freeze_max_cycles: 5000
   freeze_energy_tolerance: 1.0
   grow_speed_m_s: 0.5
@@ -94,6 +94,9 @@ output:
   - 26.5
   - 31.5
   snapshot_every_s: null
+  checkpoint_every_s: null
+  checkpoint_every_wall_s: 600.0
+  energy_ledger: false
 steady:
   batch_gyrations: 1
   min_batches: 10

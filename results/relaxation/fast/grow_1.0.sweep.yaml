@@ -4,7 +4,7 @@ seeds:
 - 2
 - 3
 set:
-  material.youngs_modulus_gpa: 5
+  contact.model: hertz_mindlin
   numerics.dt_safety: 0.5
   numerics.kernel_mode: serial
   breakage.relaxation: grow

@@ -1,4 +1,4 @@
-# sweep results/relaxation/fast/inscribed.sweep.yaml (base /work/main/results/relaxation/fast/../../../configs/paper.yaml); rerun with taichi-crusher sweep --resume
+# sweep ../results/relaxation/fast.new/inscribed.sweep.yaml (base /work/main/results/relaxation/fast.new/../../../configs/paper.yaml); rerun with taichi-crusher sweep --resume
 sweep:
   base: ../../../configs/paper.yaml
   mode: product
@@ -8,7 +8,7 @@ sweep:
   - 2
   - 3
   set:
-    material.youngs_modulus_gpa: 5
+    contact.model: hertz_mindlin
     numerics.dt_safety: 0.5
     numerics.kernel_mode: serial
     breakage.relaxation: inscribed

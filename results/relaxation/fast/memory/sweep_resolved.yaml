@@ -1,4 +1,4 @@
-# sweep results/relaxation/fast/freeze.sweep.yaml (base /work/main/results/relaxation/fast/../../../configs/paper.yaml); rerun with taichi-crusher sweep --resume
+# sweep ../results/relaxation/fast.new/memory.sweep.yaml (base /work/main/results/relaxation/fast.new/../../../configs/paper.yaml); rerun with taichi-crusher sweep --resume
 sweep:
   base: ../../../configs/paper.yaml
   mode: product
@@ -8,10 +8,10 @@ sweep:
   - 2
   - 3
   set:
-    material.youngs_modulus_gpa: 5
+    contact.model: hertz_mindlin
     numerics.dt_safety: 0.5
     numerics.kernel_mode: serial
-    breakage.relaxation: freeze
+    breakage.relaxation: memory
 cases:
 - case: case_000
   seed: 1

@@ -1,4 +1,4 @@
-# sweep configs/sweeps/energy_split.yaml (base /tmp/wl/configs/sweeps/../paper.yaml); rerun with taichi-crusher sweep --resume
+# sweep configs/sweeps/energy_split.yaml (base /work/main/configs/sweeps/../paper.yaml); rerun with taichi-crusher sweep --resume
 sweep:
   base: ../paper.yaml
   mode: product

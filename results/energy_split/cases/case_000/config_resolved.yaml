@@ -48,7 +48,7 @@ breakage:
   size_exponent_b: -1.1
   weibull_modulus: 2.65
   d_min_mm: 4.0
-  relaxation: expand
+  relaxation: memory
   freeze_max_cycles: 5000
   freeze_energy_tolerance: 1.0
   grow_speed_m_s: 0.5
@@ -61,7 +61,7 @@ numerics:
   kernel_mode: serial
   arch: cpu
   precision: f64
-  threads: null
+  threads: 1
   max_speed_m_s: 50.0
 settle:
   max_time_s: 0.3

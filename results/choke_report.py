@@ -1,9 +1,10 @@
 """The choke-fed capacity sweeps (issue 17): figure and README from their tables.
 
 Reads DIR/speed/summary.csv and DIR/css/summary.csv (configs/sweeps/choke_speed.yaml
-and choke_css.yaml, made by results/run_choke.sh), DIR/stiffness and DIR/hertz (the
-preset's case at the rock's E, linear and Hertz-Mindlin) and, for the comparison with the
-batch runs, results/speed/summary.csv. Writes DIR/choke.png (capacity and P80
+and choke_css.yaml, made by results/run_choke.sh: the preset, Hertz-Mindlin at the rock's
+E), DIR/linear (choke_linear.yaml: the speed sweep's extreme speeds under the paper's
+linear law at the same E) and, for the comparison with the batch runs,
+results/speed/summary.csv and results/css/summary.csv. Writes DIR/choke.png (capacity and P80
 against speed and CSS: seed means, bars = seed range), DIR/settings.csv (one row
 per setting: mean, min and max over the seeds of each statistic, how many seeds
 reached steady state) and DIR/README.md, whose statements about the shapes
@@ -30,9 +31,9 @@ STATS = ("capacity_t_h", "capacity_ci_t_h", "P80_mm", "P50_mm", "mantle_power_kw
          "wall_time_s", "cpu_time_s")
 SWEEPS = (("speed", "motion.speed_rpm", "eccentric speed (rpm)"),
           ("css", "geometry.css_mm", "CSS (mm)"))
-# What configs/sweeps/choke_stiffness.yaml (E = 70 GPa) is held against the speed
-# sweep's E = 5 GPa cases on: (column, label)
-STIFFNESS_STATS = (("capacity_t_h", "capacity (t/h)"), ("mantle_power_kw", "power (kW)"),
+# What a check sweep (configs/sweeps/choke_linear.yaml: the linear law) is held against
+# the speed sweep's cases on: (column, label)
+CHECK_STATS = (("capacity_t_h", "capacity (t/h)"), ("mantle_power_kw", "power (kW)"),
                    ("specific_energy_kwh_t", "kWh/t"), ("holdup_kg", "hold-up (kg)"),
                    ("P80_mm", "P80 (mm)"), ("P50_mm", "P50 (mm)"),
                    ("events_per_t", "events per t"),
@@ -135,88 +136,61 @@ def trend_with_unit(t, stat, axis, what, unit):
     return text if "fewer than" in text else text.replace(" from ", f" {unit} from ", 1)
 
 
-def stiffness_check(stiff, soft, axis="motion.speed_rpm", e_stiff=70.0, e_soft=5.0,
-                    power=True):
-    """The stiff runs (one seed per setting) against the soft sweep's seeds at the same
-    settings. A stiff value agrees when it lies within the soft seeds' span widened by
-    that span's width on each side (the combined-range rule of results/fidelity, taking
-    the stiff run to scatter as the soft seeds do). The trend from the lowest to the
-    highest setting is kept when it has the same sign at both stiffnesses, and its size
-    agrees when the two changes differ by at most twice the soft ranges at both
-    settings summed (the stiff runs again taken to scatter as the soft seeds). e_stiff,
-    e_soft: their Young's moduli (GPa), for the text; power: add the line on where the
-    power goes (the linear spring's strain energy at failure). Returns (table, lines)."""
-    stiff = stiff[stiff["stop_reason"].astype(str).eq("steady state measured")]
-    hard_at = stiff.groupby(axis).mean(numeric_only=True)
-    soft_at = soft.set_index(axis)
+def law_check(runs, preset, axis="motion.speed_rpm",
+              labels=("the linear law", "Hertz-Mindlin")):
+    """The runs of another contact law (configs/sweeps/choke_linear.yaml: the paper's
+    linear law at the rock's E, one seed a setting) against the choke preset's seeds
+    (its by_setting table) at the same settings. A run's value agrees when it lies within
+    the preset seeds' span widened by that span's width on each side (the combined-range
+    rule of results/fidelity_memory, taking the run to scatter as the seeds do). The trend
+    from the lowest to the highest setting is kept when it has the same sign under both
+    laws, and its size agrees when the two changes differ by at most twice the preset's
+    ranges at both settings summed (the runs again taken to scatter as its seeds). labels:
+    the two laws' names for the text. Returns (table, lines); the table's columns
+    <stat>_run, <stat>_preset_mean, _min, _max, <stat>_agrees, cpu_ratio."""
+    runs = runs[runs["stop_reason"].astype(str).eq("steady state measured")]
+    run_at = runs.groupby(axis).mean(numeric_only=True)
+    preset_at = preset.set_index(axis)
     rows = []
-    for value in sorted(set(hard_at.index) & set(soft_at.index)):
-        hard, sr = hard_at.loc[value], soft_at.loc[value]
+    for value in sorted(set(run_at.index) & set(preset_at.index)):
+        run, pr = run_at.loc[value], preset_at.loc[value]
         row = {axis: value}
-        for stat, _ in STIFFNESS_STATS:
-            lo, hi = sr[f"{stat}_min"], sr[f"{stat}_max"]
-            row[f"{stat}_stiff"] = float(hard[stat])
-            row[f"{stat}_soft_mean"] = sr[stat]
-            row[f"{stat}_soft_min"], row[f"{stat}_soft_max"] = lo, hi
-            row[f"{stat}_agrees"] = bool(lo - (hi - lo) <= hard[stat] <= hi + (hi - lo))
-        row["cpu_ratio"] = float(hard["cpu_time_s"]) / sr["cpu_time_s"]
+        for stat, _ in CHECK_STATS:
+            lo, hi = pr[f"{stat}_min"], pr[f"{stat}_max"]
+            row[f"{stat}_run"] = float(run[stat])
+            row[f"{stat}_preset_mean"] = pr[stat]
+            row[f"{stat}_preset_min"], row[f"{stat}_preset_max"] = lo, hi
+            row[f"{stat}_agrees"] = bool(lo - (hi - lo) <= run[stat] <= hi + (hi - lo))
+        row["cpu_ratio"] = float(run["cpu_time_s"]) / pr["cpu_time_s"]
         rows.append(row)
     table = pd.DataFrame(rows)
     if len(table) < 1:
-        return table, ["(no steady stiff run at a setting the soft sweep measured)"]
+        return table, ["(no steady run at a setting the preset's sweep measured)"]
     lines = []
     for _, r in table.iterrows():
-        parts = [f"{label} {r[f'{stat}_stiff']:.4g} against {r[f'{stat}_soft_mean']:.4g} "
-                 f"[{r[f'{stat}_soft_min']:.4g}, {r[f'{stat}_soft_max']:.4g}]"
+        parts = [f"{label} {r[f'{stat}_run']:.4g} against {r[f'{stat}_preset_mean']:.4g} "
+                 f"[{r[f'{stat}_preset_min']:.4g}, {r[f'{stat}_preset_max']:.4g}]"
                  + ("" if r[f"{stat}_agrees"] else " (DIFFERS)")
-                 for stat, label in STIFFNESS_STATS]
+                 for stat, label in CHECK_STATS]
         lines.append(f"- {r[axis]:g}: " + "; ".join(parts)
                      + f"; CPU time {r['cpu_ratio']:.2f}x.")
-    if power:
-        lines.append(power_line(table, e_stiff, e_soft))
     if len(table) >= 2:
         first, last = table.iloc[0], table.iloc[-1]
-        for stat, label in STIFFNESS_STATS:
-            hard = last[f"{stat}_stiff"] - first[f"{stat}_stiff"]
-            soft_d = last[f"{stat}_soft_mean"] - first[f"{stat}_soft_mean"]
-            same = np.sign(hard) == np.sign(soft_d)
-            # the combined scatter of the two changes, the stiff runs taken to scatter as
-            # the soft seeds do: twice the soft ranges at both settings
-            noise = 2 * sum(r[f"{stat}_soft_max"] - r[f"{stat}_soft_min"] for r in (first, last))
-            lines.append(f"- {label} from {first[axis]:g} to {last[axis]:g}: {hard:+.3g} at "
-                         f"E = {e_stiff:g} GPa, {soft_d:+.3g} at E = {e_soft:g} GPa: "
+        for stat, label in CHECK_STATS:
+            moved = last[f"{stat}_run"] - first[f"{stat}_run"]
+            preset_d = last[f"{stat}_preset_mean"] - first[f"{stat}_preset_mean"]
+            same = np.sign(moved) == np.sign(preset_d)
+            # the combined scatter of the two changes, the runs taken to scatter as the
+            # preset's seeds do: twice the preset's ranges at both settings
+            noise = 2 * sum(r[f"{stat}_preset_max"] - r[f"{stat}_preset_min"]
+                            for r in (first, last))
+            lines.append(f"- {label} from {first[axis]:g} to {last[axis]:g}: {moved:+.3g} "
+                         f"under {labels[0]}, {preset_d:+.3g} under {labels[1]}: "
                          + ("same sign" if same else "OPPOSITE SIGN")
-                         + (", sizes within" if abs(hard - soft_d) <= noise else
+                         + (", sizes within" if abs(moved - preset_d) <= noise else
                             ", sizes apart by more than")
                          + f" the combined scatter {noise:.3g}")
     return table, lines
-
-
-def power_line(table, e_stiff, e_soft):
-    """stiffness_check's line on where the power goes: the strain energy broken balls
-    held at failure (the linear spring's strength^2 x volume / (2 E)) as a share of the
-    mantle power at both stiffnesses, and the soft rock's power over the stiff's."""
-    share = [f"{table[c].min():.2f}-{table[c].max():.2f}" for c in
-             ("strain_power_share_stiff", "strain_power_share_soft_mean")]
-    power = table["mantle_power_kw_soft_mean"] / table["mantle_power_kw_stiff"]
-    agree = bool(table[["capacity_t_h_agrees", "P80_mm_agrees", "P50_mm_agrees"]].all().all())
-    return (f"- Where the power goes: the strain energy the broken balls held when they "
-            f"failed, which replacement takes out, is {share[0]} of the mantle power at "
-            f"E = {e_stiff:g} GPa and {share[1]} at E = {e_soft:g} GPa (seed means). A "
-            f"ball's strain energy at failure goes as strength^2 x volume / (2 E), so the "
-            f"softer rock draws {power.min():.1f}-{power.max():.1f}x the power (E ratio "
-            f"{e_stiff / e_soft:.3g})"
-            + (" where capacity and product agree" if agree else "")
-            + ": its kW and kWh/t are not the stiff rock's.")
-
-
-def law_check(hertz, soft, axis="motion.speed_rpm"):
-    """The Hertz-Mindlin runs (configs/sweeps/choke_hertz.yaml: the rock's own E under
-    Hertz, one seed) against the choke preset's linear seeds at the same setting, by
-    stiffness_check's rule and table; its reading of the power (strain energy at failure
-    as strength^2 x volume / (2 E), the linear spring's) is left out. Returns (table,
-    lines)."""
-    return stiffness_check(hertz, soft, axis, power=False)
 
 
 def repo_path(path):
@@ -313,13 +287,14 @@ def batch_lines(root, chokes):
 
 def check_lines(out, folder, tables, check):
     """The lines of a check sweep (out/folder, one seed per setting) held against the speed
-    sweep's seeds by check(runs, soft) -> (table, lines); the table goes to
+    sweep's seeds by check(runs, preset) -> (table, lines); the table goes to
     out/<folder>_check.csv. A line saying what is missing when either sweep is."""
     path = os.path.join(out, folder, "summary.csv")
-    soft = next((t for name, _, _, t in tables if name == "speed"), None)
-    if soft is None or not os.path.exists(path):
+    preset = next((t for name, _, _, t in tables if name == "speed"), None)
+    if preset is None or not os.path.exists(path):
         return [f"(not run: {repo_path(path)} or the speed sweep is missing)"]
-    table, lines = check(with_strain_share(pd.read_csv(path), os.path.join(out, folder)), soft)
+    table, lines = check(with_strain_share(pd.read_csv(path), os.path.join(out, folder)),
+                         preset)
     write_csv(table, os.path.join(out, f"{folder}_check.csv"))
     return lines
 
@@ -360,23 +335,16 @@ def main():
                   ""]
     if tables:
         plot(tables, os.path.join(out, "choke.png"))
-    check = check_lines(out, "stiffness", tables, lambda runs, soft: stiffness_check(
-        runs, soft, e_stiff=youngs_gpa(os.path.join(out, "stiffness")),
-        e_soft=youngs_gpa(os.path.join(out, "speed"))))
-    lines += ["## The choke preset's stiffness", "",
-              "configs/choke.yaml runs at a softer rock than the batch sweeps "
-              "(configs/fast.yaml, chosen in results/fidelity_memory on every finding). "
-              "configs/sweeps/choke_stiffness.yaml runs the speed sweep's two extreme speeds "
-              "at the batch sweeps' E (seed 1) to measure what the softer rock changes. Each "
-              "line: the stiff value against the soft seeds' mean [min, max]; DIFFERS where it "
-              "lies outside that span widened by its width on each side "
-              "(stiffness_check.csv: _stiff, _soft).", ""] + check + [""]
-    laws = check_lines(out, "hertz", tables, law_check)
-    lines += ["## Under Hertz-Mindlin", "",
-              "configs/sweeps/choke_hertz.yaml runs the preset's case (300 rpm, CSS 15 mm) "
-              "under Hertz-Mindlin at the rock's own E = 70 GPa (seed 1), against the speed "
-              "sweep's linear seeds at the preset's E at the same speed, each line as above "
-              "(hertz_check.csv: _stiff is Hertz's, _soft the linear seeds').", ""] + laws + [""]
+    laws = check_lines(out, "linear", tables, law_check)
+    lines += ["## The choke preset's contact law", "",
+              "configs/choke.yaml runs Hertz-Mindlin at the rock's own E = 70 GPa, the batch "
+              "sweeps' law (configs/fast.yaml, chosen in results/fidelity_memory on every "
+              "finding). configs/sweeps/choke_linear.yaml runs the speed sweep's two extreme "
+              "speeds under the paper's linear law at the same E (seed 1) to measure what the "
+              "law changes. Each line: the linear run's value against the preset's seeds' mean "
+              "[min, max]; DIFFERS where it lies outside that span widened by its width on "
+              "each side (linear_check.csv: _run is the linear run's, _preset the preset "
+              "seeds').", ""] + laws + [""]
     run_md = os.path.join(out, "run.md")
     head = open(run_md).read().rstrip() + "\n\n" if os.path.exists(run_md) else ""
     text = "\n".join(

@@ -1,9 +1,9 @@
 #!/bin/bash
 # The choke-fed capacity sweeps of issue 17 into results/choke/speed, results/choke/css
-# and results/choke/stiffness (configs/sweeps/choke_speed.yaml, choke_css.yaml,
-# choke_stiffness.yaml: the preset's E = 5 GPa checked at 70; choke_hertz.yaml: Hertz-Mindlin at
-# 70 GPa, issue 29; resumable), then results/choke/README.md, choke.png, stiffness_check.csv
-# and hertz_check.csv (results/choke_report.py). Refuses uncommitted package or config changes.
+# and results/choke/linear (configs/sweeps/choke_speed.yaml, choke_css.yaml: the preset,
+# Hertz-Mindlin at E = 70 GPa; choke_linear.yaml: the paper's linear law at the same E,
+# the preset's law checked; resumable), then results/choke/README.md, choke.png and
+# linear_check.csv (results/choke_report.py). Refuses uncommitted package or config changes.
 #   JOBS=2 bash results/run_choke.sh
 # Per-case wall and CPU times are in each sweep's summary.csv (settings_*.csv: means).
 set -e
@@ -14,7 +14,7 @@ mkdir -p "$out"
 commit=$(git -C "$here" rev-parse --short HEAD)
 : > "$out/run.md.new"
 failed=0
-for s in ${SWEEPS:-speed css stiffness hertz}; do
+for s in ${SWEEPS:-speed css linear}; do
   start=$(date +%s)
   status=0
   "$py" -m taichi_crusher.cli sweep "$here/configs/sweeps/choke_$s.yaml" --out "$out/$s" \

@@ -551,50 +551,37 @@ def test_choke_report_compares_with_the_batch_sweep_at_the_common_speeds():
     assert "capacity by -2 (beyond its seed scatter 0.8) t/h" in first
 
 
-def test_choke_hertz_check_holds_the_hertz_run_against_the_linear_seeds():
-    """choke_hertz.yaml's one Hertz run per speed against the linear seeds at that speed,
-    by the stiffness check's rule, without its linear reading of the power."""
+def test_choke_law_check_flags_a_linear_run_outside_the_preset_scatter():
+    """choke_linear.yaml's one linear run per speed against the preset's (Hertz-Mindlin)
+    seeds: agreement within the seeds' span widened by its width, the unsteady run left
+    out, and the trend's sign from the lowest to the highest speed under both laws."""
     import pandas as pd
-    soft = choke_summary([10.0, 14.0, 12.0, 9.0], [20.0, 19.0, 18.0, 17.0])
-    hertz = pd.DataFrame([{"motion.speed_rpm": 250, "seed": 1,
-                           "stop_reason": "steady state measured",
-                           **{stat: 1.0 for stat in choke_report.STATS},
-                           "capacity_t_h": 14.1, "P80_mm": 25.0}])
-    table, lines = choke_report.law_check(hertz, soft)
-    assert table["motion.speed_rpm"].tolist() == [250]
-    assert bool(table["capacity_t_h_agrees"].iloc[0])        # 14.1 within [13.4, 14.6]
-    assert not bool(table["P80_mm_agrees"].iloc[0])           # 25 far outside [18.4, 19.6]
-    assert len(lines) == 1 and lines[0].startswith("- 250: capacity (t/h) 14.1 against 14")
-    assert "P80 (mm) 25 against 19 [18.8, 19.2] (DIFFERS)" in lines[0]
-    assert not any("Where the power goes" in ln for ln in lines)
-
-
-def test_choke_stiffness_check_flags_a_stiff_run_outside_the_soft_scatter():
-    """One E = 70 run per speed against the E = 5 seeds: agreement within the soft span
-    widened by its width, and the trend's sign from the lowest to the highest speed."""
-    import pandas as pd
-    soft = choke_summary([10.0, 14.0, 12.0, 9.0], [20.0, 19.0, 18.0, 17.0])
-    stiff = pd.DataFrame([
+    preset = choke_summary([10.0, 14.0, 12.0, 9.0], [20.0, 19.0, 18.0, 17.0])
+    runs = pd.DataFrame([
         {"motion.speed_rpm": 150, "seed": 1, "stop_reason": "steady state measured",
          **{stat: 1.0 for stat in choke_report.STATS}, "capacity_t_h": 10.5, "P80_mm": 20.0},
         {"motion.speed_rpm": 450, "seed": 1, "stop_reason": "steady state measured",
          **{stat: 1.0 for stat in choke_report.STATS}, "capacity_t_h": 9.0, "P80_mm": 21.0},
         {"motion.speed_rpm": 250, "seed": 1, "stop_reason": "time limit",
          **{stat: 1.0 for stat in choke_report.STATS}, "capacity_t_h": 99.0, "P80_mm": 99.0}])
-    table, lines = choke_report.stiffness_check(stiff, soft)
+    table, lines = choke_report.law_check(runs, preset)
     assert table["motion.speed_rpm"].tolist() == [150, 450]     # the unsteady run is left out
-    # 150 rpm: soft seeds 9.8-10.2 t/h, span 0.4 -> agree within [9.4, 10.6]
+    # 150 rpm: preset seeds 9.8-10.2 t/h, span 0.4 -> agree within [9.4, 10.6]
     assert table["capacity_t_h_agrees"].tolist() == [True, True]
-    # 450 rpm: soft P80 16.8-17.2 -> 21 lies outside [16.4, 17.6]
+    assert table["capacity_t_h_run"].tolist() == [10.5, 9.0]
+    # 450 rpm: preset P80 16.8-17.2 -> 21 lies outside [16.4, 17.6]
     assert table["P80_mm_agrees"].tolist() == [True, False]
+    assert lines[0].startswith("- 150: capacity (t/h) 10.5 against 10 [9.8, 10.2]")
     assert "(DIFFERS)" in lines[1] and "(DIFFERS)" not in lines[0]
-    assert "the power (E ratio 14): its kW" in lines[2]     # P80 differs: no "agree" claim
-    # soft ranges 0.4 at both speeds: combined scatter 2 x 0.8 = 1.6 >= |-1.5 - -1|
-    assert any(ln.startswith("- capacity (t/h) from 150 to 450: -1.5 at E = 70 GPa, -1 at "
-                             "E = 5 GPa: same sign, sizes within the combined scatter 1.6")
-               for ln in lines)
+    assert not any("Where the power goes" in ln for ln in lines)
+    # preset ranges 0.4 at both speeds: combined scatter 2 x 0.8 = 1.6 >= |-1.5 - -1|
+    assert any(ln.startswith("- capacity (t/h) from 150 to 450: -1.5 under the linear law, "
+                             "-1 under Hertz-Mindlin: same sign, sizes within the combined "
+                             "scatter 1.6") for ln in lines)
     assert any(ln.startswith("- P80 (mm) from 150 to 450: +1") and "OPPOSITE SIGN" in ln
                and "apart by more than the combined scatter 1.6" in ln for ln in lines)
+    one, text = choke_report.law_check(runs.iloc[2:], preset)
+    assert one.empty and text == ["(no steady run at a setting the preset's sweep measured)"]
 
 
 def test_freeze_text_counts_the_cascades_it_reports():

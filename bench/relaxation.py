@@ -263,10 +263,11 @@ def write_readme(args, base_set, table, knob, energy, freezes, wall, trend=None)
     cols = ["method", "seeds", "failed", "cpu_s_per_case"]
     for c in STATS:
         cols += [c, f"{c}_range"]
+    methods = "" if list(args.methods) == list(METHODS) else " --methods " + " ".join(args.methods)
     text = f"""# Relaxation methods at {', '.join(f'{k}={v}' for k, v in base_set.items()) or 'the paper fidelity'}
 
 Made by `python bench/relaxation.py --out {args.out} --seeds {' '.join(map(str, args.seeds))}
---jobs {args.jobs}{' --set ' + ' '.join(args.set) if args.set else ''}` at commit {this_commit()}
+--jobs {args.jobs}{' --set ' + ' '.join(args.set) if args.set else ''}{methods}` at commit {this_commit()}
 ({wall:.0f} s wall for this call; machine: {machine()}). Base: configs/paper.yaml (CSS 15 mm,
 300 rpm, 200 balls of 14-28 mm){' with ' + ', '.join(args.set) if args.set else ''}. Means over
 seeds, with the range (max - min) beside each; fines (% passing) from product.csv.

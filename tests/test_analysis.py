@@ -676,3 +676,24 @@ def test_the_contact_law_readme_names_each_case_left_out_of_its_statistics():
     assert "case_001 (model hertz_mindlin, seed 3): choked chamber, 1.7 g of 2.86 kg" in line
     assert "case_000" not in line
     assert contact_law.left_out(cases.iloc[:1], "model").startswith("Every case ended")
+
+
+def test_the_relaxation_readme_gives_the_command_that_makes_its_cases(tmp_path):
+    """bench/relaxation.py's README names the methods it ran when they are not all of
+    them (a rerun of its command must not add the freeze to a Hertz-Mindlin folder)."""
+    import argparse
+    import pandas as pd
+    relaxation = script("relaxation", ("bench", "relaxation.py"))
+    empty = pd.DataFrame()
+    energy = pd.DataFrame(columns=["method", "injected_j", "parent_strain_at_failure_j",
+                                   "ratio"])
+    for methods, flag in ((["memory", "expand"], " --methods memory expand"),
+                          (list(relaxation.METHODS), "")):
+        args = argparse.Namespace(out=str(tmp_path), seeds=[1, 2, 3], jobs=2,
+                                  set=["contact.model=hertz_mindlin"], methods=methods, note="")
+        relaxation.write_readme(args, {"contact.model": "hertz_mindlin"},
+                                pd.DataFrame(columns=["method", "seeds", "failed",
+                                                      "cpu_s_per_case"]),
+                                empty, energy, empty, 1.0)
+        text = (tmp_path / "README.md").read_text()
+        assert f"--set contact.model=hertz_mindlin{flag}` at commit" in text

@@ -34,10 +34,10 @@ SWEEPS = (("speed", "motion.speed_rpm", "eccentric speed (rpm)"),
 # What a check sweep (configs/sweeps/choke_linear.yaml: the linear law) is held against
 # the speed sweep's cases on: (column, label)
 CHECK_STATS = (("capacity_t_h", "capacity (t/h)"), ("mantle_power_kw", "power (kW)"),
-                   ("specific_energy_kwh_t", "kWh/t"), ("holdup_kg", "hold-up (kg)"),
-                   ("P80_mm", "P80 (mm)"), ("P50_mm", "P50 (mm)"),
-                   ("events_per_t", "events per t"),
-                   ("strain_power_share", "share of the power in breakage strain"))
+               ("specific_energy_kwh_t", "kWh/t"), ("holdup_kg", "hold-up (kg)"),
+               ("P80_mm", "P80 (mm)"), ("P50_mm", "P50 (mm)"),
+               ("events_per_t", "events per t"),
+               ("strain_power_share", "share of the power in breakage strain"))
 
 
 def strain_power_share(case_dir):

@@ -15,6 +15,19 @@ commit=$(git -C "$here" rev-parse --short HEAD)
 : > "$out/run.md.new"
 failed=0
 for s in ${SWEEPS:-speed css linear}; do
+  status=0
+  if [ -d "$out/$s/cases" ]; then
+    # sweep --resume compares the sweep file, not the base config it names: a folder whose
+    # cases are not what configs/sweeps/choke_$s.yaml resolves to now (another law in
+    # configs/choke.yaml) is another sweep, and goes (results/reuse_cases.py, exit 3)
+    "$py" "$here/results/reuse_cases.py" "choke_$s" --check --out "$out/$s" || status=$?
+    case $status in
+      0) ;;
+      3) echo "results/choke/$s: made from another configuration; removing it"; rm -rf "$out/$s" ;;
+      *) echo "results/choke/$s: the check failed (exit status $status); nothing removed" >&2
+         exit "$status" ;;
+    esac
+  fi
   start=$(date +%s)
   status=0
   "$py" -m taichi_crusher.cli sweep "$here/configs/sweeps/choke_$s.yaml" --out "$out/$s" \

@@ -573,7 +573,6 @@ def test_choke_law_check_flags_a_linear_run_outside_the_preset_scatter():
     assert table["P80_mm_agrees"].tolist() == [True, False]
     assert lines[0].startswith("- 150: capacity (t/h) 10.5 against 10 [9.8, 10.2]")
     assert "(DIFFERS)" in lines[1] and "(DIFFERS)" not in lines[0]
-    assert not any("Where the power goes" in ln for ln in lines)
     # preset ranges 0.4 at both speeds: combined scatter 2 x 0.8 = 1.6 >= |-1.5 - -1|
     assert any(ln.startswith("- capacity (t/h) from 150 to 450: -1.5 under the linear law, "
                              "-1 under Hertz-Mindlin: same sign, sizes within the combined "

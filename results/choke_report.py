@@ -66,6 +66,30 @@ def youngs_gpa(folder):
         return float(yaml.safe_load(fh)["material"]["youngs_modulus_gpa"])
 
 
+def law_of(folder):
+    """What a sweep's first case ran (cases/case_000/config_resolved.yaml): its contact
+    law, Young's modulus and relaxation, in words; '' where the file is missing."""
+    import yaml
+    path = os.path.join(folder, "cases", "case_000", "config_resolved.yaml")
+    if not os.path.exists(path):
+        return ""
+    with open(path) as fh:
+        c = yaml.safe_load(fh)
+    return (f"{c['contact']['model']} contacts at E = "
+            f"{float(c['material']['youngs_modulus_gpa']):g} GPa, relaxation "
+            f"{c['breakage']['relaxation']}")
+
+
+def mixed_banner(laws):
+    """The README's warning lines when the sweeps ({name: law_of}) ran different
+    configurations (a rerun that lands sweep by sweep); [] when they agree."""
+    if len(set(laws.values())) < 2:
+        return []
+    return ["**The sweeps ran different configurations** (" + "; ".join(
+        f"{name}: {law or 'unknown'}" for name, law in laws.items()) + "): read each "
+        "sweep's statements on their own.", ""]
+
+
 def by_setting(summary, axis):
     """Mean, min and max over the seeds of each statistic, per setting; only cases
     whose stop reason says the steady state was measured count."""
@@ -316,7 +340,7 @@ def evertsson_lines(found):
 
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(HERE, "choke")
-    tables, lines, found = [], [], {}
+    tables, lines, found, laws = [], [], {}, {}
     for name, axis, label in SWEEPS:
         path = os.path.join(out, name, "summary.csv")
         if not os.path.exists(path):
@@ -328,14 +352,17 @@ def main():
         found[name] = dict(capacity=capacity_shape(t, axis),
                            p80=trend_with_unit(t, "P80_mm", axis, "P80", "mm"))
         cols = [axis, "seeds", "steady_seeds"] + [c for c in STATS if c != "capacity_ci_t_h"]
-        lines += [f"## Against {label}", "", md(t, cols), "",
+        laws[name] = law_of(os.path.join(out, name))
+        lines += [f"## Against {label}", "", f"Its cases ran {laws[name] or 'an unknown law'} "
+                  "(cases/case_000/config_resolved.yaml).", "", md(t, cols), "",
                   f"- Capacity: {found[name]['capacity']}.",
                   f"- {found[name]['p80']}.",
                   f"- {trend_with_unit(t, 'specific_energy_kwh_t', axis, 'Specific energy', 'kWh/t')}.",
                   ""]
     if tables:
         plot(tables, os.path.join(out, "choke.png"))
-    laws = check_lines(out, "linear", tables, law_check)
+    banner = mixed_banner(laws)
+    checks = check_lines(out, "linear", tables, law_check)
     lines += ["## The choke preset's contact law", "",
               "configs/choke.yaml runs Hertz-Mindlin at the rock's own E = 70 GPa, the batch "
               "sweeps' law (configs/fast.yaml, chosen in results/fidelity_memory on every "
@@ -344,7 +371,7 @@ def main():
               "law changes. Each line: the linear run's value against the preset's seeds' mean "
               "[min, max]; DIFFERS where it lies outside that span widened by its width on "
               "each side (linear_check.csv: _run is the linear run's, _preset the preset "
-              "seeds').", ""] + laws + [""]
+              "seeds').", ""] + checks + [""]
     run_md = os.path.join(out, "run.md")
     head = open(run_md).read().rstrip() + "\n\n" if os.path.exists(run_md) else ""
     text = "\n".join(
@@ -358,7 +385,7 @@ def main():
          "are in settings_*.csv (columns _min, _max); a change counts only beyond the sum of "
          "the two settings' ranges.", "",
          "choke.png: capacity and P80 against speed and CSS (seed mean, bars: seed range).", ""]
-        + evertsson_lines(found) + lines + ["## Against the batch runs", ""]
+        + banner + evertsson_lines(found) + lines + ["## Against the batch runs", ""]
         + batch_lines(os.path.dirname(out), {name: t for name, _, _, t in tables})) + "\n"
     write_text(text, os.path.join(out, "README.md"))
     print(text)

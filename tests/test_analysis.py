@@ -180,6 +180,24 @@ def test_choke_report_finds_a_capacity_maximum_only_beyond_the_scatter():
     assert "it rises by 3 t/h from 150 to 450 (beyond the seed scatter)" in text
 
 
+def test_choke_report_names_each_sweeps_law_and_warns_when_they_differ(tmp_path):
+    import yaml
+    for name, model, e, relax in (("speed", "linear", 5.0, "expand"),
+                                  ("css", "hertz_mindlin", 70.0, "memory")):
+        case = tmp_path / name / "cases" / "case_000"
+        case.mkdir(parents=True)
+        (case / "config_resolved.yaml").write_text(yaml.safe_dump(
+            {"contact": {"model": model}, "material": {"youngs_modulus_gpa": e},
+             "breakage": {"relaxation": relax}}))
+    laws = {n: choke_report.law_of(str(tmp_path / n)) for n in ("speed", "css", "linear")}
+    assert laws["speed"] == "linear contacts at E = 5 GPa, relaxation expand"
+    assert laws["css"] == "hertz_mindlin contacts at E = 70 GPa, relaxation memory"
+    assert laws["linear"] == ""
+    text = "\n".join(choke_report.mixed_banner({k: laws[k] for k in ("speed", "css")}))
+    assert "different configurations" in text and "speed: linear" in text
+    assert choke_report.mixed_banner({"speed": laws["css"], "css": laws["css"]}) == []
+
+
 def test_the_paper_reference_case_runs_once_for_every_finding_that_has_it():
     """split triple and m 2.65 are configs/paper.yaml's own values: one case set (the
     first finding's) serves both; other settings keep their own; paper_freeze, which

@@ -22,12 +22,13 @@ import pandas as pd
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "bench"))
+from contact_law import bond_kwh_t  # noqa: E402  (Bond's law, Wi = 15 kWh/t for granite)
 from relaxation import md  # noqa: E402  (the markdown table writer of the benchmarks)
 
 from taichi_crusher.io import write_csv, write_text  # noqa: E402
 
 STATS = ("capacity_t_h", "capacity_ci_t_h", "P80_mm", "P50_mm", "mantle_power_kw",
-         "specific_energy_kwh_t", "holdup_kg", "events_per_t", "strain_power_share",
+         "specific_energy_kwh_t", "ratio_to_bond", "holdup_kg", "events_per_t", "strain_power_share",
          "wall_time_s", "cpu_time_s")
 SWEEPS = (("speed", "motion.speed_rpm", "eccentric speed (rpm)"),
           ("css", "geometry.css_mm", "CSS (mm)"))
@@ -54,9 +55,12 @@ def strain_power_share(case_dir):
 
 
 def with_strain_share(summary, folder):
-    """The sweep's summary with strain_power_share of each case (folder/cases/<case>)."""
+    """The sweep's summary with strain_power_share of each case (folder/cases/<case>) and
+    ratio_to_bond: its kWh/t over Bond's law's from its own F80 and P80."""
     return summary.assign(strain_power_share=[
-        strain_power_share(os.path.join(folder, "cases", c)) for c in summary["case"]])
+        strain_power_share(os.path.join(folder, "cases", c)) for c in summary["case"]],
+        ratio_to_bond=summary["specific_energy_kwh_t"]
+        / bond_kwh_t(summary["F80_mm"], summary["P80_mm"]))
 
 
 def youngs_gpa(folder):
@@ -75,7 +79,8 @@ def law_of(folder):
         return ""
     with open(path) as fh:
         c = yaml.safe_load(fh)
-    return (f"{c['contact']['model']} contacts at E = "
+    model = c["contact"].get("model", "linear")   # a package before contact.model: linear
+    return (f"{model} contacts at E = "
             f"{float(c['material']['youngs_modulus_gpa']):g} GPa, relaxation "
             f"{c['breakage']['relaxation']}")
 
@@ -221,7 +226,7 @@ def repo_path(path):
     return os.path.relpath(path, os.path.dirname(HERE))
 
 
-def plot(tables, path):
+def plot(tables, path, laws=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -237,6 +242,8 @@ def plot(tables, path):
             ax.set_xlabel(label)
             ax.set_ylabel(ylabel)
             ax.grid(alpha=0.3)
+            if r == 0 and (laws or {}).get(name):      # each sweep's law over its column
+                ax.set_title(laws[name].replace(" relaxation", "\nrelaxation"), fontsize=9)
     fig.suptitle("Choke-fed crusher at steady state (mean of the seeds, bars: seed range)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -282,9 +289,9 @@ def batch_comparison(batch, choke, axis="motion.speed_rpm", unit="rpm", plural="
             f"the batch's."]
 
 
-def batch_lines(root, chokes):
+def batch_lines(root, chokes, laws=None):
     """The batch sweeps of results/ (BATCH) against the choke-fed by_setting tables
-    ({name: table}) of the same name."""
+    ({name: table}) of the same name; laws: {name: law_of} of the choke-fed sweeps."""
     lines = []
     for name, (axis, unit, plural) in BATCH.items():
         path = os.path.join(root, name, "summary.csv")
@@ -305,6 +312,8 @@ def batch_lines(root, chokes):
                   f"{commit or 'commit unknown'}), seed means:", "",
                   md(g, list(g.columns)), ""]
         if name in chokes:
+            if (laws or {}).get(name):
+                lines += [f"The choke-fed sweep ran {laws[name]}.", ""]
             lines += batch_comparison(s, chokes[name], axis, unit, plural) + [""]
     return lines
 
@@ -360,7 +369,7 @@ def main():
                   f"- {trend_with_unit(t, 'specific_energy_kwh_t', axis, 'Specific energy', 'kWh/t')}.",
                   ""]
     if tables:
-        plot(tables, os.path.join(out, "choke.png"))
+        plot(tables, os.path.join(out, "choke.png"), laws)
     banner = mixed_banner(laws)
     checks = check_lines(out, "linear", tables, law_check)
     lines += ["## The choke preset's contact law", "",
@@ -386,7 +395,7 @@ def main():
          "the two settings' ranges.", "",
          "choke.png: capacity and P80 against speed and CSS (seed mean, bars: seed range).", ""]
         + banner + evertsson_lines(found) + lines + ["## Against the batch runs", ""]
-        + batch_lines(os.path.dirname(out), {name: t for name, _, _, t in tables})) + "\n"
+        + batch_lines(os.path.dirname(out), {name: t for name, _, _, t in tables}, laws)) + "\n"
     write_text(text, os.path.join(out, "README.md"))
     print(text)
 

@@ -186,8 +186,9 @@ def test_choke_report_names_each_sweeps_law_and_warns_when_they_differ(tmp_path)
                                   ("css", "hertz_mindlin", 70.0, "memory")):
         case = tmp_path / name / "cases" / "case_000"
         case.mkdir(parents=True)
+        contact = {"model": model} if model != "linear" else {}   # an older package's
         (case / "config_resolved.yaml").write_text(yaml.safe_dump(
-            {"contact": {"model": model}, "material": {"youngs_modulus_gpa": e},
+            {"contact": contact, "material": {"youngs_modulus_gpa": e},
              "breakage": {"relaxation": relax}}))
     laws = {n: choke_report.law_of(str(tmp_path / n)) for n in ("speed", "css", "linear")}
     assert laws["speed"] == "linear contacts at E = 5 GPa, relaxation expand"
@@ -196,6 +197,8 @@ def test_choke_report_names_each_sweeps_law_and_warns_when_they_differ(tmp_path)
     text = "\n".join(choke_report.mixed_banner({k: laws[k] for k in ("speed", "css")}))
     assert "different configurations" in text and "speed: linear" in text
     assert choke_report.mixed_banner({"speed": laws["css"], "css": laws["css"]}) == []
+    # Bond's law (Wi 15 kWh/t) from F80 25.6 mm to P80 14.4 mm: 150 (1/120 - 1/160) = 0.3125
+    assert choke_report.bond_kwh_t(25.6, 14.4) == pytest.approx(0.3125)
 
 
 def test_the_paper_reference_case_runs_once_for_every_finding_that_has_it():

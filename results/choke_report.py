@@ -28,8 +28,8 @@ from relaxation import md  # noqa: E402  (the markdown table writer of the bench
 from taichi_crusher.io import write_csv, write_text  # noqa: E402
 
 STATS = ("capacity_t_h", "capacity_ci_t_h", "P80_mm", "P50_mm", "mantle_power_kw",
-         "specific_energy_kwh_t", "ratio_to_bond", "holdup_kg", "events_per_t", "strain_power_share",
-         "wall_time_s", "cpu_time_s")
+         "specific_energy_kwh_t", "ratio_to_bond", "holdup_kg", "events_per_t",
+         "strain_power_share", "wall_time_s", "cpu_time_s")
 SWEEPS = (("speed", "motion.speed_rpm", "eccentric speed (rpm)"),
           ("css", "geometry.css_mm", "CSS (mm)"))
 # What a check sweep (configs/sweeps/choke_linear.yaml: the linear law) is held against

@@ -63,22 +63,23 @@ def with_strain_share(summary, folder):
         / bond_kwh_t(summary["F80_mm"], summary["P80_mm"]))
 
 
-def youngs_gpa(folder):
-    """Young's modulus (GPa) of a sweep's first case (cases/case_000/config_resolved.yaml)."""
-    import yaml
-    with open(os.path.join(folder, "cases", "case_000", "config_resolved.yaml")) as fh:
-        return float(yaml.safe_load(fh)["material"]["youngs_modulus_gpa"])
-
-
-def law_of(folder):
-    """What a sweep's first case ran (cases/case_000/config_resolved.yaml): its contact
-    law, Young's modulus and relaxation, in words; '' where the file is missing."""
+def first_case_config(folder):
+    """A sweep's first case's resolved config (cases/case_000/config_resolved.yaml) as a
+    dict; None where the file is missing."""
     import yaml
     path = os.path.join(folder, "cases", "case_000", "config_resolved.yaml")
     if not os.path.exists(path):
-        return ""
+        return None
     with open(path) as fh:
-        c = yaml.safe_load(fh)
+        return yaml.safe_load(fh)
+
+
+def law_of(folder):
+    """What a sweep's first case ran: its contact law, Young's modulus and relaxation, in
+    words; '' where its resolved config is missing."""
+    c = first_case_config(folder)
+    if c is None:
+        return ""
     model = c["contact"].get("model", "linear")   # a package before contact.model: linear
     return (f"{model} contacts at E = "
             f"{float(c['material']['youngs_modulus_gpa']):g} GPa, relaxation "
@@ -304,9 +305,9 @@ def batch_lines(root, chokes, laws=None):
         commit = ""
         if os.path.exists(readme):
             commit = next((ln.strip() for ln in open(readme) if ln.startswith("Commit:")), "")
-        stiff = ""
-        if os.path.exists(os.path.join(root, name, "cases", "case_000", "config_resolved.yaml")):
-            stiff = f"E = {youngs_gpa(os.path.join(root, name)):g} GPa; "
+        config = first_case_config(os.path.join(root, name))
+        stiff = "" if config is None else \
+            f"E = {float(config['material']['youngs_modulus_gpa']):g} GPa; "
         lines += [f"The batch runs of results/{name} (200 balls through an empty chamber; "
                   f"throughput = batch / time the last ball takes; {stiff}"
                   f"{commit or 'commit unknown'}), seed means:", "",

@@ -26,14 +26,19 @@ feed:
   psd_passing_pct: null
 material:
   density: 2650.0
-  youngs_modulus_gpa: 5.0
+  youngs_modulus_gpa: 70.0
   stiffness_ratio: 1.0
+  poisson_ratio: 0.25
 contact:
   damping_ratio: 0.11
   friction: 0.37
   wall_friction: 0.37
   wall_stiffness: 10000000000000.0
   local_damping: 0.0
+  model: hertz_mindlin
+  wall_youngs_modulus_gpa: 210.0
+  wall_poisson_ratio: 0.3
+  reference_speed_m_s: 5.0
 breakage:
   enabled: true
   criterion: q
@@ -43,7 +48,7 @@ breakage:
   size_exponent_b: -1.1
   weibull_modulus: 2.65
   d_min_mm: 4.0
-  relaxation: expand
+  relaxation: memory
   freeze_max_cycles: 5000
   freeze_energy_tolerance: 1.0
   grow_speed_m_s: 0.5
@@ -89,6 +94,9 @@ output:
   - 26.5
   - 31.5
   snapshot_every_s: null
+  checkpoint_every_s: null
+  checkpoint_every_wall_s: 600.0
+  energy_ledger: false
 steady:
   batch_gyrations: 1
   min_batches: 10

@@ -1,4 +1,4 @@
-# sweep configs/sweeps/choke_speed.yaml (base /work/main/configs/sweeps/../choke.yaml); rerun with taichi-crusher sweep --resume
+# sweep /work/main/configs/sweeps/choke_speed.yaml (base /work/main/configs/sweeps/../choke.yaml); rerun with taichi-crusher sweep --resume
 sweep:
   base: ../choke.yaml
   mode: product

@@ -54,7 +54,7 @@ def strain_power_share(case_dir):
     return float(w["parent_strain_j"].sum() / span / (1e3 * s["mantle_power_kw"]))
 
 
-def with_strain_share(summary, folder):
+def with_case_stats(summary, folder):
     """The sweep's summary with strain_power_share of each case (folder/cases/<case>) and
     ratio_to_bond: its kWh/t over Bond's law's from its own F80 and P80."""
     return summary.assign(strain_power_share=[
@@ -74,6 +74,11 @@ def first_case_config(folder):
         return yaml.safe_load(fh)
 
 
+def youngs_gpa(config):
+    """Young's modulus (GPa) of a resolved config (first_case_config)."""
+    return float(config["material"]["youngs_modulus_gpa"])
+
+
 def law_of(folder):
     """What a sweep's first case ran: its contact law, Young's modulus and relaxation, in
     words; '' where its resolved config is missing."""
@@ -82,7 +87,7 @@ def law_of(folder):
         return ""
     model = c["contact"].get("model", "linear")   # a package before contact.model: linear
     return (f"{model} contacts at E = "
-            f"{float(c['material']['youngs_modulus_gpa']):g} GPa, relaxation "
+            f"{youngs_gpa(c):g} GPa, relaxation "
             f"{c['breakage']['relaxation']}")
 
 
@@ -307,7 +312,7 @@ def batch_lines(root, chokes, laws=None):
             commit = next((ln.strip() for ln in open(readme) if ln.startswith("Commit:")), "")
         config = first_case_config(os.path.join(root, name))
         stiff = "" if config is None else \
-            f"E = {float(config['material']['youngs_modulus_gpa']):g} GPa; "
+            f"E = {youngs_gpa(config):g} GPa; "
         lines += [f"The batch runs of results/{name} (200 balls through an empty chamber; "
                   f"throughput = batch / time the last ball takes; {stiff}"
                   f"{commit or 'commit unknown'}), seed means:", "",
@@ -327,7 +332,7 @@ def check_lines(out, folder, tables, check):
     preset = next((t for name, _, _, t in tables if name == "speed"), None)
     if preset is None or not os.path.exists(path):
         return [f"(not run: {repo_path(path)} or the speed sweep is missing)"]
-    table, lines = check(with_strain_share(pd.read_csv(path), os.path.join(out, folder)),
+    table, lines = check(with_case_stats(pd.read_csv(path), os.path.join(out, folder)),
                          preset)
     write_csv(table, os.path.join(out, f"{folder}_check.csv"))
     return lines
@@ -356,7 +361,7 @@ def main():
         if not os.path.exists(path):
             lines += [f"## Against {label}", "", f"(not run: {repo_path(path)} is missing)", ""]
             continue
-        t = by_setting(with_strain_share(pd.read_csv(path), os.path.join(out, name)), axis)
+        t = by_setting(with_case_stats(pd.read_csv(path), os.path.join(out, name)), axis)
         write_csv(t, os.path.join(out, f"settings_{name}.csv"))
         tables.append((name, axis, label, t))
         found[name] = dict(capacity=capacity_shape(t, axis),

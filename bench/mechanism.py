@@ -24,8 +24,8 @@ event's time, position, diameter, q and strength and the case's geometry:
 Per case (one row: seed and setting) and per setting (mean and range over
 seeds) into mechanism_cases.csv, mechanism.csv and mechanism.md in --out.
 
-    python bench/mechanism.py results/fidelity/paper_sigma0 results/fidelity/fast_sigma0 \\
-        --out results/fidelity
+    python bench/mechanism.py results/fidelity_memory/paper_sigma0_lo \\
+        results/fidelity_memory/hertz_dt05_sigma0_lo --out /tmp/mechanism
 """
 import argparse
 import math

@@ -35,9 +35,9 @@ def load(name):
     return s, psd
 
 
-def made_at(name):
+def made_at(name, results=HERE):
     """The commit a results folder's README names (None if it names none)."""
-    path = os.path.join(HERE, name, "README.md")
+    path = os.path.join(results, name, "README.md")
     if not os.path.exists(path):
         return None
     with open(path) as fh:
@@ -45,21 +45,58 @@ def made_at(name):
     return m.group(1) if m else None
 
 
-def staleness(name):
-    """A line saying the folder was made by another package than the checkout's, or ''."""
-    commit = made_at(name)
+#: package changes shown to change no output (results/output_identical.csv: a commit, what
+#: it changed, and the evidence: whole cases of results/ run again by it, every table but
+#: the timings identical byte for byte). staleness() lets a folder made before them stand.
+OUTPUT_IDENTICAL = "output_identical.csv"
+
+
+def output_identical(results=HERE):
+    """The commits results/output_identical.csv records (full or abbreviated hashes)."""
+    path = os.path.join(results, OUTPUT_IDENTICAL)
+    if not os.path.exists(path):
+        return []
+    table = pd.read_csv(path, dtype=str)
+    missing = {"commit", "change", "evidence"} - set(table.columns)
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {', '.join(sorted(missing))}")
+    empty = table[["commit", "evidence"]].isna().any(axis=1)
+    if empty.any():
+        raise ValueError(f"{path}: row(s) {list(table.index[empty] + 2)} name no commit "
+                         f"or no evidence")
+    return [c.strip() for c in table["commit"]]
+
+
+def _git(root, *args):
+    return subprocess.run(["git", *args], cwd=root, capture_output=True, text=True)
+
+
+def staleness(name, results=HERE):
+    """A line saying the folder was made by another package than the checkout's, or ''.
+
+    A folder stands when taichi_crusher/ is unchanged since the commit its README names,
+    or when every commit since that touched taichi_crusher/ is recorded in
+    results/output_identical.csv."""
+    commit = made_at(name, results)
     if commit is None:
         return f"**Stale?** results/{name}/README.md names no commit."
+    root = os.path.dirname(results)
     try:
-        changed = subprocess.run(["git", "diff", "--quiet", commit, "--", "taichi_crusher"],
-                                 cwd=os.path.dirname(HERE), capture_output=True).returncode
+        changed = _git(root, "diff", "--quiet", commit, "--", "taichi_crusher").returncode
     except OSError:
         return ""
-    if changed == 1:
-        return (f"**Stale:** made at commit {commit}; taichi_crusher/ has changed since "
-                f"(`git diff {commit} -- taichi_crusher`), so these numbers are not what the "
-                f"package in this checkout produces.")
-    return "" if changed == 0 else f"**Stale?** commit {commit} is not in this checkout."
+    if changed == 0:
+        return ""
+    if changed != 1:
+        return f"**Stale?** commit {commit} is not in this checkout."
+    since = _git(root, "rev-list", f"{commit}..HEAD", "--", "taichi_crusher").stdout.split()
+    recorded = output_identical(results)
+    unrecorded = [c for c in since if not any(c.startswith(r) for r in recorded)]
+    if since and not unrecorded:
+        return ""
+    return (f"**Stale:** made at commit {commit}; taichi_crusher/ has changed since "
+            f"(`git diff {commit} -- taichi_crusher`), so these numbers are not what the "
+            f"package in this checkout produces.")
 
 
 def markdown(df):

@@ -717,3 +717,45 @@ def test_the_relaxation_readme_gives_the_command_that_makes_its_cases(tmp_path):
                                 empty, energy, empty, 1.0)
         text = (tmp_path / "README.md").read_text()
         assert f"--set contact.model=hertz_mindlin{flag}` at commit" in text
+
+
+def test_a_folder_stands_through_package_changes_recorded_as_output_identical(tmp_path):
+    """results/compare.py's staleness(): a folder made at commit A is stale once
+    taichi_crusher/ changes after A, unless every commit that changed it since is in
+    results/output_identical.csv with its evidence; one unrecorded change makes it stale."""
+    import subprocess
+
+    def git(*args):
+        return subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *args],
+                              cwd=tmp_path, check=True, capture_output=True,
+                              text=True).stdout.strip()
+
+    def commit(path, text):
+        (tmp_path / path).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / path).write_text(text)
+        git("add", "-A")
+        git("commit", "-q", "-m", path)
+        return git("rev-parse", "HEAD")
+
+    results = tmp_path / "results"
+    git("init", "-q")
+    made = commit("taichi_crusher/engine.py", "x = 1\n")
+    commit("results/sweep/README.md", f"Made at commit `{made[:7]}`.\n")
+    assert compare.staleness("sweep", str(results)) == ""
+    commit("results/other.txt", "results only\n")                  # no package change
+    assert compare.staleness("sweep", str(results)) == ""
+    faster = commit("taichi_crusher/engine.py", "x = 1  # faster\n")
+    assert compare.staleness("sweep", str(results)).startswith("**Stale:**")
+    commit(f"results/{compare.OUTPUT_IDENTICAL}",
+           f"commit,change,evidence\n{faster[:10]},faster,cases rerun byte-identical\n")
+    assert compare.output_identical(str(results)) == [faster[:10]]
+    assert compare.staleness("sweep", str(results)) == ""
+    commit("taichi_crusher/engine.py", "x = 2\n")                   # a change of output
+    assert compare.staleness("sweep", str(results)).startswith("**Stale:**")
+    (results / compare.OUTPUT_IDENTICAL).write_text(f"commit,change\n{faster},faster\n")
+    with pytest.raises(ValueError, match="missing column.*evidence"):
+        compare.output_identical(str(results))
+    (results / compare.OUTPUT_IDENTICAL).write_text(f"commit,change,evidence\n{faster},x,\n")
+    with pytest.raises(ValueError, match="no evidence"):
+        compare.output_identical(str(results))
+    assert compare.staleness("none", str(results)).startswith("**Stale?**")

@@ -1,17 +1,19 @@
 """Hertz-Mindlin contacts (contact.model: hertz_mindlin) against the published
 benchmarks of Chung & Ooi (2011), "Benchmark tests for verifying discrete element
-modelling codes at particle impact level", Granular Matter 13:643-656, tests 1-4
-and 6, with the input values of their tables (as the open implementations of the
+modelling codes at particle impact level", Granular Matter 13:643-656, tests 1-6,
+with the input values of their tables (as the open implementations of the
 benchmark code them: LIGGGHTS-PFM's tests/contact_models/chung, Kratos'
-DEM3D_chung_ooi_tests, yade's Test1-4). Tests 1-2 are elastic normal impacts, with
-Hertz's solution (Johnson, Contact Mechanics, 1985, 11.2):
+DEM3D_chung_ooi_tests, yade's Test1-4, the PySPH fork dineshadepu/pysph's
+examples/dem/discontinuous_dem/test_chung_paper). Tests 1-2 are elastic normal
+impacts, with Hertz's solution (Johnson, Contact Mechanics, 1985, 11.2):
     delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5),
     F_max = 4/3 E* sqrt(R*) delta_max^(3/2),   t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5);
 the paper's own maximum forces, as Kratos digitised them, are 7,108 N (test 1,
 limestone) and 7,233 N (test 2, magnesium alloy). Test 3 is the restitution of a
-damped normal impact, tests 4 and 6 oblique impacts, asserted where the rigid-body
-limit of gross sliding is exact (Maw, Barber & Fawcett 1976; Thornton et al. 2013).
-1 % on every analytic quantity.
+damped normal impact, tests 4-6 oblique impacts, asserted where the rigid-body
+limit of gross sliding is exact (Maw, Barber & Fawcett 1976; Thornton et al. 2013)
+and, below it, where rigid-body mechanics still binds any tangential law (test 4 at
+small angles). 1 % on every analytic quantity.
 """
 import math
 
@@ -179,6 +181,72 @@ def test_chung_ooi_4_oblique_impact_gross_sliding(theta):
     assert b["v"][0, 2] / vn == pytest.approx(e, rel=1e-2)
     assert b["v"][0, 0] / vt == pytest.approx(1 - mu * (1 + e) / math.tan(th), rel=1e-2)
     assert b["w"][0, 1] == pytest.approx(2.5 * mu * (1 + e) * vn / R, rel=1e-2)
+
+
+@pytest.mark.parametrize("theta", [5, 10, 20])
+def test_chung_ooi_4_oblique_impact_sticking(theta):
+    """Test 4's impact (alumina on a rigid plane, as the paper has it) below gross
+    sliding, tan theta < 3.5 mu (1 + e), where the contact sticks and microslips and
+    e_t has no closed form (the paper's figure for alumina, as Kratos digitised it in
+    test4_data/paper_data/benchmark4_graph1.dat: 0.948, 0.687, 0.616 at 5, 10, 20 deg;
+    here 0.904, 0.715, 0.610, not asserted). What binds any tangential law is asserted:
+    the normal restitution e within 1 %; the angular momentum about the contact point,
+    where the contact force acts, R w = 2.5 (v_t - v_t') within 1 % (the lever arm
+    R - delta/2 takes 0.2 % off); Coulomb, a tangential impulse of at most
+    mu (1 + e) m v_n; and no energy made: with that spin the rebound keeps at most the
+    incoming tangential energy, so 3/7 <= e_t <= 1 (3/7: the contact point's velocity
+    reversed, 5/7: rolling, 1: untouched)."""
+    mu, e, v, R = 0.092, 0.98, 3.9, 0.0025
+    th = math.radians(theta)
+    assert math.tan(th) < 3.5 * mu * (1 + e)
+    vt, vn = v * math.sin(th), v * math.cos(th)
+    sim = on_plane(R, 4000.0, 3.8e11, 0.23, (vt, 0.0, -vn), e=e, mu=mu)
+    sim.run(duration=3e-5)
+    b = sim.balls()
+    vt1, w1 = b["v"][0, 0], b["w"][0, 1]
+    assert b["v"][0, 2] / vn == pytest.approx(e, rel=1e-2)
+    assert R * w1 == pytest.approx(2.5 * (vt - vt1), rel=1e-2)
+    assert vt - vt1 <= mu * (1 + e) * vn * (1 + 1e-2)
+    assert 3 / 7 <= vt1 / vt <= 1.0
+
+
+# the paper's figure of test 5 (R w' / (mu v_n) against v_t / (mu v_n)) at
+# v_t / (mu v_n) = 10, as Kratos digitised it
+# (DEM3D_chung_ooi_tests/paper_data_5_to_8/benchmark5_graph2.dat)
+PAPER_5_SPIN = {"steel": 5.004, "polyethylene": 4.963}
+
+
+@pytest.mark.parametrize("vt", [12.0, 15.0, 21.0])
+@pytest.mark.parametrize("name, E, nu, rho", [("steel", 2.08e11, 0.30, 7850.0),
+                                              ("polyethylene", 1.0e9, 0.40, 1400.0)],
+                         ids=["steel", "polyethylene"])
+def test_chung_ooi_5_oblique_impact_tangential_velocity(name, E, nu, rho, vt):
+    """Test 5: a sphere (R = 10 um) of steel (E 208 GPa, nu 0.30, 7850 kg/m^3) or
+    polyethylene (1 GPa, 0.40, 1400 kg/m^3) hits a rigid plane at v_n = 5 m/s with v_t
+    out of 0.1-21 m/s, no spin, mu 0.3, e 1 (the values of LIGGGHTS-PFM's
+    tests/contact_models/chung/test05, which runs 0.1-21 m/s, and of PySPH's dem example
+    "test five"; Kratos' digitised figure plateaus at 5 = 2.5 (1 + e)). Past
+    v_t / v_n = 3.5 mu (1 + e) it slides throughout: v_t' = v_t - mu (1 + e) v_n (its
+    change within 1 %) and the normal restitution 1 within 1 %; the spin is the
+    rigid-body 2.5 mu (1 + e) v_n / R less the lever arm's share (the torque acts at
+    R - delta/2, mid-overlap, and over an undamped Hertz impact
+    int delta F dt = B(7/5, 1/2) m v_n delta_max, which takes B(7/5, 1/2) delta_max / (4 R)
+    off it: 0.27 % for steel, 1.09 % for polyethylene, whose delta_max is 2.7 % of R),
+    within 1 %; and R w / (mu v_n) within 1 % of the paper's figure at v_t = 15 m/s."""
+    mu, e, vn, R = 0.3, 1.0, 5.0, 1e-5
+    assert vt / vn > 3.5 * mu * (1 + e)
+    sim = on_plane(R, rho, E, nu, (vt, 0.0, -vn), e=e, mu=mu)
+    m = rho * 4 / 3 * math.pi * R ** 3
+    dmax, _fmax, tc = hertz_impact(hertz_moduli(E, nu)[0], R, m, vn)
+    sim.run(duration=3 * tc)
+    b = sim.balls()
+    assert b["v"][0, 2] / vn == pytest.approx(e, rel=1e-2)
+    assert vt - b["v"][0, 0] == pytest.approx(mu * (1 + e) * vn, rel=1e-2)   # v_t' exact
+    beta = math.gamma(1.4) * math.gamma(0.5) / math.gamma(1.9)
+    lever = 1 - beta * dmax / (4 * R)
+    assert b["w"][0, 1] == pytest.approx(2.5 * mu * (1 + e) * vn / R * lever, rel=1e-2)
+    if vt == 15.0:
+        assert R * b["w"][0, 1] / (mu * vn) == pytest.approx(PAPER_5_SPIN[name], rel=1e-2)
 
 
 @pytest.mark.parametrize("w0", [6.0, 12.0, 21.0])

@@ -36,6 +36,7 @@ def place_in_box(diameters, lo, hi, rng, gap=0.0, max_tries=2000):
     is too crowded.
     """
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    # k rows of 3 uniforms: the numbers k draws of one centre each would take
     return _place(diameters, lambda r, k: rng.uniform(lo + r, hi - r, size=(k, 3)), rng, gap,
                   max_tries, f"box {lo}..{hi}")
 
@@ -48,53 +49,90 @@ def place_in_cylinder(diameters, centre, radius, z0, z1, rng, gap=0.0, max_tries
 
 def _cylinder_draw(centre, radius, z0, z1, rng):
     """draw(r, k): k centres of balls of radius r uniform in the part of the vertical
-    cylinder (axis through ``centre`` xy, z0..z1) that holds them whole."""
+    cylinder (axis through ``centre`` xy, z0..z1) that holds them whole, each from three
+    uniforms in turn (its radius, angle and height: rng.uniform's arithmetic, so a batch
+    of k takes the numbers k draws of one would)."""
     cx, cy = float(centre[0]), float(centre[1])
 
     def draw(r, k):
-        rr = (radius - r) * np.sqrt(rng.uniform(0, 1, k))
-        phi = rng.uniform(0, 2 * np.pi, k)
+        u = rng.random((k, 3))
+        rr = (radius - r) * np.sqrt(u[:, 0])
+        phi = 2 * np.pi * u[:, 1]
+        zlo = z0 + r
         return np.column_stack([cx + rr * np.cos(phi), cy + rr * np.sin(phi),
-                                rng.uniform(z0 + r, z1 - r, k)])
+                                zlo + ((z1 - r) - zlo) * u[:, 2]])
     return draw
 
 
-def _place(diameters, draw, rng, gap, max_tries, what, obstacles=None, partial=False):
+#: uniforms one candidate centre takes, and the most candidates drawn and tested at once
+DRAWS_PER_CENTRE = 3
+MAX_BATCH = 64
+
+
+def _place(diameters, draw, rng, gap, max_tries, what, obstacles=None, partial=False,
+           max_batch=MAX_BATCH):
     """Random sequential addition of ``diameters`` (largest first) at centres from
-    ``draw(r, 1)``, clear of each other and of ``obstacles`` ((centres (m, 3), radii
+    ``draw(r, k)``, clear of each other and of ``obstacles`` ((centres (m, 3), radii
     (m,)): balls already in the scene) by ``gap``. partial: return (centres, placed
-    mask), leaving out the balls that found no room; otherwise raise PlacementError."""
+    mask), leaving out the balls that found no room; otherwise raise PlacementError.
+
+    Each ball tries up to max_tries centres in turn and takes the first that is free.
+    They are drawn and tested in batches (1, 2, 4, ... up to max_batch): when one is
+    taken, the generator is set back to just after it, so the centres, the choices and
+    the generator's state after are those of drawing and testing one at a time
+    (max_batch=1; a generator that cannot advance gets that)."""
     d = np.asarray(diameters, float)
     ox, orad = (np.zeros((0, 3)), np.zeros(0)) if obstacles is None else \
         (np.asarray(obstacles[0], float).reshape(-1, 3), np.asarray(obstacles[1], float))
     cell = max(d.max() if len(d) else 0.0, 2 * orad.max() if len(orad) else 0.0) + gap
+    bits = rng.bit_generator
+    if not hasattr(bits, "advance"):
+        max_batch = 1
     grid = {}
     n = len(d)
     pos = np.zeros((n + len(ox), 3))
     rad = np.concatenate([d / 2, orad])
     pos[n:] = ox
+
+    def key(c):
+        return tuple(np.floor(c / cell).astype(int).tolist())
+
     for j in range(n, n + len(ox)):
-        grid.setdefault(tuple(np.floor(pos[j] / cell).astype(int)), []).append(j)
+        grid.setdefault(key(pos[j]), []).append(j)
     offsets = [(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)]
 
-    def free(c, r):
-        key = np.floor(c / cell).astype(int)
-        for o in offsets:
-            for j in grid.get((key[0] + o[0], key[1] + o[1], key[2] + o[2]), ()):
-                if np.sum((pos[j] - c) ** 2) < (r + rad[j] + gap) ** 2:
-                    return False
-        return True
+    def first_free(cs, r):
+        """Index of the first centre of cs (radius r) that clears every ball in the 27
+        cells around it (cells wider than any contact distance), or None."""
+        for a, c in enumerate(cs):
+            kx, ky, kz = key(c)
+            near = []
+            for o in offsets:
+                near += grid.get((kx + o[0], ky + o[1], kz + o[2]), ())
+            js = np.array(near, int)
+            if not np.any(((pos[js] - c) ** 2).sum(axis=1) < (r + rad[js] + gap) ** 2):
+                return a
+        return None
 
     placed = np.zeros(n, bool)
     for idx in np.argsort(-d, kind="stable"):
         r = d[idx] / 2
-        for attempt in range(max_tries):
-            c = draw(r, 1)[0]
-            if free(c, r):
-                pos[idx] = c
+        tried, batch = 0, 1
+        while tried < max_tries:
+            k = min(batch, max_tries - tried)
+            before = bits.state if k > 1 else None
+            cs = draw(r, k)
+            hit = first_free(cs, r)
+            if hit is not None:
+                if hit < k - 1:                     # as if the rest were never drawn
+                    bits.state = before
+                    bits.advance(DRAWS_PER_CENTRE * (hit + 1))
+                pos[idx] = cs[hit]
                 placed[idx] = True
-                grid.setdefault(tuple(np.floor(c / cell).astype(int)), []).append(idx)
+                grid.setdefault(key(cs[hit]), []).append(idx)
                 break
+            tried += k
+            batch = min(2 * batch, max_batch)
         else:
             if not partial:
                 raise PlacementError(f"could not place ball {idx} (d = {d[idx] * 1e3:.2f} mm) in "

@@ -33,6 +33,34 @@ def test_top_up_places_clear_of_the_balls_already_there():
     assert np.all(np.hypot(x[:, 0], x[:, 1]) <= 0.07 - 0.01 + 1e-12)
 
 
+@pytest.mark.parametrize("scene", ["top-up", "box"])
+def test_placing_in_batches_makes_the_choices_of_one_candidate_at_a_time(scene):
+    """feed._place draws and tests candidate centres in batches and sets the generator
+    back to just after the one it takes: the centres, the balls left out and the
+    generator's state after are bit for bit those of one candidate at a time."""
+    def place(max_batch):
+        rng = np.random.default_rng(11)
+        if scene == "box":
+            d = feed.uniform_diameters(300, 0.005, 0.01, rng)
+            x = feed._place(d, lambda r, k: rng.uniform(r, 0.08 - r, size=(k, 3)), rng, 5e-4,
+                            300, "box", max_batch=max_batch)
+            placed = np.ones(len(d), bool)
+        else:
+            others = (rng.uniform([-0.1, -0.1, 0.0], [0.1, 0.1, 0.15], (500, 3)),
+                      rng.uniform(0.007, 0.014, 500))
+            d = feed.uniform_diameters(400, 0.014, 0.028, rng)
+            x, placed = feed._place(d, feed._cylinder_draw((0, 0), 0.15, 0.1, 0.16, rng), rng,
+                                    7e-4, 200, "bin", obstacles=others, partial=True,
+                                    max_batch=max_batch)
+        return x, placed, rng.random(4)
+    one, batched = place(1), place(feed.MAX_BATCH)
+    assert 0 < one[1].sum()
+    if scene == "top-up":
+        assert one[1].sum() < len(one[1])           # a crowded bin: some balls wait
+    for a, b in zip(one, batched):
+        assert np.array_equal(a, b)
+
+
 def test_compact_frees_the_slots_of_exited_balls_and_keeps_the_rest():
     sim = Simulation(domain=([-0.1] * 3, [0.1] * 3), max_radius=0.005,
                      material=Material(youngs_modulus=1e8), kernel_mode="serial")

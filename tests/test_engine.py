@@ -38,6 +38,49 @@ def test_broadphase_matches_brute_force_on_polydisperse_packing():
     assert len(listed) > 150
 
 
+def test_each_ball_tests_the_static_walls_within_its_radius_and_skin():
+    """The force pass skips a static wall farther than a ball's radius plus the skin at
+    the last rebuild (no ball moves half the skin before the next): the bits match the
+    distances, a moving wall is always tested, and a loaded checkpoint state sets them
+    again from where the balls are."""
+    L, r = 0.1, 0.005
+    sim = Simulation(domain=([-0.01] * 3, [L + 0.01] * 3), walls=walls.box([0] * 3, [L] * 3),
+                     max_radius=r, gravity=NO_GRAVITY, capacity=8, kernel_mode="serial")
+    skin = sim.engine.shape.skin
+    gaps = [0.5 * skin, 0.99 * skin, 1.01 * skin, 3 * skin]       # beyond the radius
+    x = [[r + g, 0.5 * L, 0.5 * L] for g in gaps] + [[0.5 * L] * 3]
+    sim.add_balls(np.array(x), r)
+    sim.prime()
+    xlo = sim.wall_index("xlo")
+    near = sim.engine.scratch.wall_near.to_numpy()[:len(x)]
+    assert [(m >> xlo) & 1 for m in near] == [1, 1, 0, 0, 0]
+    assert all(m & ~(1 << xlo) == 0 for m in near)   # every other wall is 4 cm away
+    saved = near.copy()
+    sim.engine.scratch.wall_near.fill(0)
+    host, arrays = sim.checkpoint_state()
+    sim.restore_state(host, arrays)
+    assert np.array_equal(sim.engine.scratch.wall_near.to_numpy()[:len(x)], saved)
+
+
+def test_a_moving_wall_reaches_a_ball_at_rest_without_a_rebuild():
+    """A ball at rest never triggers a list rebuild, so the walls that come to it must
+    be tested every step: a platen moving in from 4 skins away meets it and pushes."""
+    r, v = 0.005, 0.5
+    platen = walls.Plane(name="platen", point=(0.0, 0.0, 0.0), normal=(1.0, 0.0, 0.0),
+                         velocity=(v, 0.0, 0.0))
+    sim = Simulation(domain=([-0.05] * 3, [0.05] * 3), walls=[platen], max_radius=r,
+                     gravity=NO_GRAVITY, capacity=2, kernel_mode="serial")
+    skin = sim.engine.shape.skin
+    sim.add_balls(np.array([[r + 4 * skin, 0.0, 0.0]]), r)
+    sim.prime()
+    rebuilds = sim.engine.state.rebuilds[None]
+    sim.run(duration=4 * skin / v * 0.999)        # the platen just short of the ball
+    assert sim.engine.state.p.to_numpy(1)["v"][0, 0] == 0.0
+    sim.run(duration=0.1 * skin / v)
+    assert sim.engine.state.p.to_numpy(1)["v"][0, 0] > 0.0
+    assert sim.engine.state.rebuilds[None] == rebuilds
+
+
 @pytest.mark.parametrize("mode", ["serial", "parallel"])
 def test_broadphase_after_moving_past_the_skin(mode):
     """After several rebuilds the list holds every overlapping pair, and equals the

@@ -8,7 +8,8 @@
              force pass's stress sums and broken slots that the breakage pass reads
     Scratch  working space every step writes before it reads (the grid's cells, the
              contact radii and gaps of a force pass, the threaded workers' rows,
-             cross slots and barrier)
+             cross slots and barrier), and the static walls near each ball, which
+             each list rebuild writes
 
 The three are the rules the host follows: a checkpoint saves Model and State (and the
 walls), a grown engine takes over the Model and State's balls, lists, clock and counters,
@@ -178,3 +179,6 @@ class Scratch:
         self.cross_arm = ti.Vector.field(3, float, ncross)
         if shape.ledger:   # each worker's row of a step's dashpot and friction losses (J)
             self.acc_loss = ti.field(float, (nw, 2))
+        # each ball's static walls within reach (grid.py: a bit per wall), written at each
+        # list rebuild (and after a checkpoint is loaded), read by every force pass
+        self.wall_near = ti.field(ti.i32, c)

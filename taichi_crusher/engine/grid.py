@@ -10,10 +10,19 @@ host grows the engine and finishes the pending step), fills rows carrying each
 pair's shear-spring history (and, relaxation 'memory', its birth overlap) over
 from the old buffer, then flips the parity.
 The step (step.py) runs these as its grid, count and fill phases.
+
+Static walls get a list too: at each fill, every ball notes which static walls lie
+within its radius plus the skin (Scratch.wall_near, a bit per wall); until the next
+rebuild no ball moves more than half the skin, so the wall loop of the force pass
+skips the others, which it would find out of reach. Moving walls are always tested.
 """
 import taichi as ti
 
+from ..walls import STATIC
 from .status import PAIR_OVERFLOW
+
+#: walls a ball's bit mask can hold; with more, every wall is tested every step
+WALL_MASK_BITS = 31
 
 
 class Grid:
@@ -114,10 +123,44 @@ class Grid:
 
     @ti.func
     def fill_row(self, i, new, old):
-        """Rebuild step 3, per row: the pairs of row i with their history; x_build."""
+        """Rebuild step 3, per row: the pairs of row i with their history; x_build;
+        the static walls within reach."""
         if self.state.p.active[i]:
             self.scan_row(i, True, new, old)
         self.state.p.x_build[i] = self.state.p.x[i]
+        self.note_near_walls(i)
+
+    @ti.func
+    def note_near_walls(self, i):
+        """Scratch.wall_near[i]: bit k set when static wall k lies within ball i's
+        radius plus the skin (it may touch it before the next rebuild)."""
+        if ti.static(self.n_walls <= WALL_MASK_BITS):
+            near = 0
+            if self.state.p.active[i]:
+                xi = self.state.p.x[i]
+                reach = self.state.p.radius[i] + self.shape.skin
+                for k in range(self.n_walls):
+                    if self.walls.motion[k] == STATIC:
+                        hit, _n, _d, _p = self.walls.closest(k, xi, reach, self.state.time[None])
+                        if hit:
+                            near |= 1 << k
+            self.scratch.wall_near[i] = near
+
+    @ti.kernel
+    def note_near_walls_all(self):
+        """note_near_walls for every allocated slot from where the balls are now (after a
+        checkpoint's state is loaded: the list it saved has no wall masks)."""
+        for i in range(self.state.n_alloc[None]):
+            self.note_near_walls(i)
+
+    @ti.func
+    def may_touch(self, i, k):
+        """Whether the force pass tests ball i against wall k: moving walls always, a
+        static one when the last rebuild found it within reach."""
+        ok = 1
+        if ti.static(self.n_walls <= WALL_MASK_BITS):
+            ok = self.walls.motion[k] != STATIC or (self.scratch.wall_near[i] >> k) & 1
+        return ok
 
     @ti.func
     def flip_list(self, new):

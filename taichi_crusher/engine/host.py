@@ -237,6 +237,7 @@ class Host:
             else:
                 raise KeyError(key)
         self.state.p.n = int(store_n)
+        self.note_near_walls_all()
 
     def stop_text(self, status):
         """What stopped the step with ``status`` (an error: not OK, not a pair overflow):

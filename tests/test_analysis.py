@@ -759,3 +759,35 @@ def test_a_folder_stands_through_package_changes_recorded_as_output_identical(tm
     with pytest.raises(ValueError, match="no evidence"):
         compare.output_identical(str(results))
     assert compare.staleness("none", str(results)).startswith("**Stale?**")
+
+
+step_ab = script("step_ab", ("bench", "step_ab.py"))
+
+
+def test_step_ab_summary_takes_each_packages_fastest_round_and_compares_states():
+    def row(rnd, name, n, ns, digest):
+        return dict(round=rnd, package=name, commit="abc", env="", N=n, model="linear",
+                    ns_per_ball_step=ns, steps=100, digest=digest)
+    rows = [row(1, "main", 2000, 100.0, "d0"), row(1, "fast", 2000, 60.0, "d0"),
+            row(2, "main", 2000, 80.0, "d0"), row(2, "fast", 2000, 64.0, "d1"),
+            row(1, "main", 20, 10.0, "e0"), row(1, "fast", 20, 20.0, "e0")]
+    best = step_ab.summarise(rows, ["main", "fast"])
+    assert [(b["N"], b["package"]) for b in best] == [(20, "main"), (20, "fast"),
+                                                    (2000, "main"), (2000, "fast")]
+    by = {(b["N"], b["package"]): b for b in best}
+    assert by[2000, "main"]["best_ns_per_ball_step"] == 80.0      # its fastest round
+    assert by[2000, "fast"]["speedup_vs_first"] == round(80.0 / 60.0, 3)
+    assert by[2000, "fast"]["same_state_as_first"] is False        # round 2 parted
+    assert by[20, "fast"]["speedup_vs_first"] == 0.5
+    assert by[20, "fast"]["same_state_as_first"] is True
+    assert by[2000, "fast"]["rounds_ns"] == "60.0 64.0"
+
+
+def test_step_ab_package_spec_names_a_checkout_and_its_switches(tmp_path):
+    (tmp_path / "taichi_crusher").mkdir()
+    name, path, env = step_ab.package(f"lanes={tmp_path}:TC_LANES=4,X=1")
+    assert (name, path, env) == ("lanes", str(tmp_path), {"TC_LANES": "4", "X": "1"})
+    with pytest.raises(Exception, match="holds no taichi_crusher"):
+        step_ab.package(f"x={tmp_path / 'nowhere'}")
+    with pytest.raises(Exception, match="NAME=DIR"):
+        step_ab.package("justaname")

@@ -163,7 +163,7 @@ def drive(args):
             for name, path, extra in args.package:
                 env = dict(os.environ, PYTHONPATH=path, **extra)
                 cmd = [sys.executable, os.path.abspath(__file__), "--block-worker", "--n", str(n),
-                       "--data", args.data, "--model", args.model, "--blocks", str(args.blocks),
+                       "--data", os.path.abspath(args.data), "--model", args.model, "--blocks", str(args.blocks),
                        "--ball-steps", str(args.ball_steps)]
                 res = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd="/")
                 line = [l for l in res.stdout.splitlines() if l.startswith("{")]

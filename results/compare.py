@@ -41,7 +41,7 @@ def made_at(name, results=HERE):
     if not os.path.exists(path):
         return None
     with open(path) as fh:
-        m = re.search(r"[Cc]ommit:? `?([0-9a-f]{7,40})", fh.read())
+        m = re.search(r"[Cc]ommit:?\s+`?([0-9a-f]{7,40})", fh.read())
     return m.group(1) if m else None
 
 

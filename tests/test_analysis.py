@@ -791,3 +791,18 @@ def test_step_ab_package_spec_names_a_checkout_and_its_switches(tmp_path):
         step_ab.package(f"x={tmp_path / 'nowhere'}")
     with pytest.raises(Exception, match="NAME=DIR"):
         step_ab.package("justaname")
+
+
+def test_made_at_reads_the_commit_a_results_readme_names_even_across_a_line_break(tmp_path):
+    def readme(name, text):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "README.md").write_text(text)
+    readme("one", "Made by `x` with the package at commit `dfdd0ba` on a VM.\n")
+    readme("wrapped", "Made by `x` with the package at commit\ndfdd0ba on AMD EPYC.\n")
+    readme("colon", "Commit: 03a3dd5a\n")
+    readme("none", "A table with no commit named.\n")
+    assert compare.made_at("one", str(tmp_path)) == "dfdd0ba"
+    assert compare.made_at("wrapped", str(tmp_path)) == "dfdd0ba"
+    assert compare.made_at("colon", str(tmp_path)) == "03a3dd5a"
+    assert compare.made_at("none", str(tmp_path)) is None
+    assert compare.made_at("absent", str(tmp_path)) is None

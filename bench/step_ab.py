@@ -39,35 +39,17 @@ import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-R, RHO, DT, KN, KT = 0.005, 2650.0, 2.8e-7, 7e8, 2e8
 
 
 def scene(n, mode, data, model="linear"):
-    """The benchmark's bed of n balls (settled positions) as a Simulation, sorted, 50 steps in."""
+    """The benchmark's bed of n balls (settled positions) as a Simulation
+    (throughput.bench_sim), sorted, 50 steps in."""
     import numpy as np
-    from taichi_crusher import walls
-    from taichi_crusher.simulation import Contact, Material, Simulation
+    sys.path.insert(0, HERE)
+    from throughput import bench_sim
     path = os.path.join(data, f"pos_settled_{n}.txt")
     L = float(open(path).readline().strip("# \n"))
-    x = np.loadtxt(path)
-    if model == "hertz":             # the parameters of bench/throughput.py --model hertz
-        sys.path.insert(0, HERE)
-        import throughput as tp
-        from taichi_crusher.contact import hertz_moduli
-        h = tp.HERTZ
-        mat = Material(density=RHO, youngs_modulus=h["E"], poisson_ratio=h["nu"])
-        kn_w, ks_w = hertz_moduli(h["E"], h["nu"])
-        box = walls.box([0] * 3, [L] * 3, kn=kn_w, ks=ks_w, friction=h["mu"])
-        contact = Contact(model="hertz_mindlin", damping_ratio=tp.hertz_beta(h["e"]),
-                          friction=h["mu"], reference_speed=tp.HERTZ_SPEED)
-    else:
-        mat = Material(density=RHO, youngs_modulus=2 * KN / (4 * R), stiffness_ratio=KT / KN)
-        box = walls.box([0] * 3, [L] * 3, kn=2 * KN, ks=2 * KT)
-        contact = Contact(damping_ratio=0.11, friction=0.37)
-    sim = Simulation(domain=([-0.002] * 3, [L + 0.002] * 3), walls=box, max_radius=R,
-                     material=mat, contact=contact, dt=DT, skin_ratio=0.001 / R,
-                     kernel_mode=mode, capacity=len(x), chunk_steps=10**9)
-    sim.add_balls(x, R)
+    sim = bench_sim(np.loadtxt(path), L, model, mode)
     sim.sort_balls()
     sim.run(steps=50)
     return sim

@@ -115,19 +115,13 @@ def bed_state(x, L):
                 wall_contacts_per_ball=walls / n)
 
 
-def worker(args):
-    import numpy as np
-    from taichi_crusher import runtime, walls
+def bench_sim(x, L, model="linear", mode="serial"):
+    """The benchmark's scene with balls of radius R at x (n, 3) in the box [0, L]^3: the
+    linear law at the pair stiffnesses KN_PAIR / KT_PAIR, or (model 'hertz') Hertz-Mindlin
+    at HERTZ, balls and walls of one material; dt DT, a 1 mm skin, in file order."""
+    from taichi_crusher import walls
     from taichi_crusher.simulation import Contact, Material, Simulation
-    runtime.init(threads=args.threads)
-    name = "pos_settled_%d.txt" if args.state == "settled" else "pos_%d.txt"
-    path = os.path.join(args.data, name % (args.n if args.subset is None else 2000))
-    with open(path) as fh:
-        L = float(fh.readline().strip("# \n"))
-    x = np.loadtxt(path)
-    if args.subset is not None:      # the lowest balls of the 2,000 bed (a smaller bed)
-        x = x[np.argsort(x[:, 2])[:args.subset]]
-    if args.model == "hertz":        # one material for balls and walls (HERTZ)
+    if model == "hertz":             # one material for balls and walls (HERTZ)
         from taichi_crusher.contact import hertz_moduli
         mat = Material(density=RHO, youngs_modulus=HERTZ["E"], poisson_ratio=HERTZ["nu"])
         kn_w, ks_w = hertz_moduli(HERTZ["E"], HERTZ["nu"])
@@ -143,9 +137,24 @@ def worker(args):
         contact = Contact(damping_ratio=0.11, friction=0.37)
     sim = Simulation(domain=([-0.002] * 3, [L + 0.002] * 3), walls=box,
                      max_radius=R, material=mat, contact=contact,
-                     dt=DT, skin_ratio=0.001 / R, kernel_mode=args.mode, capacity=len(x),
+                     dt=DT, skin_ratio=0.001 / R, kernel_mode=mode, capacity=len(x),
                      chunk_steps=10**9)
     sim.add_balls(x, R)
+    return sim
+
+
+def worker(args):
+    import numpy as np
+    from taichi_crusher import runtime
+    runtime.init(threads=args.threads)
+    name = "pos_settled_%d.txt" if args.state == "settled" else "pos_%d.txt"
+    path = os.path.join(args.data, name % (args.n if args.subset is None else 2000))
+    with open(path) as fh:
+        L = float(fh.readline().strip("# \n"))
+    x = np.loadtxt(path)
+    if args.subset is not None:      # the lowest balls of the 2,000 bed (a smaller bed)
+        x = x[np.argsort(x[:, 2])[:args.subset]]
+    sim = bench_sim(x, L, args.model, args.mode)
     if args.order == "sorted":
         sim.sort_balls()
     extra = {}

@@ -49,62 +49,60 @@ class Forces:
         stress = ti.Matrix.zero(float, 3, 3)
         fmax = 0.0
         for k in range(self.n_walls):
-            if self.may_touch(i, k):   # not a static wall out of reach till the next rebuild
-                touching = 0
-                if ti.static(self.shape.grow):
-                    if expanding and self.walls.active[k]:
-                        near, _n, gdist, _p = self.walls.closest(k, xi, self.state.p.radius[i],
-                                                                 time)
-                        if near:
-                            self.scratch.gap[i] = ti.min(self.scratch.gap[i], gdist - ri)
-                if self.walls.active[k]:
-                    hit, nrm, dist, wp = self.walls.closest(k, xi, ri, time)
-                    if hit:
-                        touching = 1
-                        delta = ri - dist
-                        xc = xi + (ri - 0.5 * delta) * nrm
-                        vwall = self.walls.point_velocity(k, xc, time)
-                        vball = self.state.p.v[i] + self.state.p.w[i].cross(xc - xi)
-                        if ti.static(self.shape.memory):
-                            d0 = self.remembered(self.state.wall_d0[i, k], delta,
-                                                 self.state.p.born[i])
-                            self.state.wall_d0[i, k] = d0
-                            delta -= d0
-                        kn = series(self.state.p.kn_wall[i], self.walls.kn[k])
-                        ks = series(self.state.p.ks_wall[i], self.walls.ks[k])
-                        if ti.static(self.shape.law != LINEAR):
-                            kn, ks = hertz_secant(kn, ks, ri, delta)      # R* = r against a wall
-                        cn = dashpot(self.model.beta_n[None], m, kn)
-                        cs = dashpot(self.model.beta_s[None], m, ks)
-                        if ti.static(self.shape.memory):
-                            cn, cs = undamped_within(delta, cn, cs)
-                        fc, fs, slide = linear_law(nrm, delta, vwall - vball, kn, ks, cn, cs,
-                                                   self.walls.mu[k], self.state.wall_fs[i, k],
-                                                   dt_inc)
-                        if ti.static(self.shape.ledger):
-                            self.add_losses(tid, threaded, nrm, vwall - vball, ks, cn, cs,
-                                            self.walls.mu[k] * kn * delta, self.state.wall_fs[i, k],
-                                            slide, dt_inc)
-                        self.state.wall_fs[i, k] = fs
-                        f += fc
-                        tq += (xc - xi).cross(fc)
-                        if ti.static(self.shape.breakage):
-                            stress += (xc - xi).outer_product(fc)
-                            fmax = ti.max(fmax, fc.norm())
-                        tw = (xc - self.walls.reference(k, time)).cross(fc)
-                        if ti.static(threaded):   # plain stores: only worker tid writes its row
-                            self.scratch.acc_force[tid, k] = self.scratch.acc_force[tid, k] - fc
-                            self.scratch.acc_torque[tid, k] = self.scratch.acc_torque[tid, k] - tw
-                            self.scratch.acc_power[tid, k] = (self.scratch.acc_power[tid, k]
-                                                              + fc.dot(vwall))
-                        else:
-                            self.scratch.acc_force[tid, k] -= fc
-                            self.scratch.acc_torque[tid, k] -= tw
-                            self.scratch.acc_power[tid, k] += fc.dot(vwall)
-                if not touching:
-                    self.state.wall_fs[i, k] = ti.Vector([0.0, 0.0, 0.0])
+            if not self.may_touch(i, k):   # a static wall out of reach till the next rebuild
+                continue
+            touching = 0
+            if ti.static(self.shape.grow):
+                if expanding and self.walls.active[k]:
+                    near, _n, gdist, _p = self.walls.closest(k, xi, self.state.p.radius[i], time)
+                    if near:
+                        self.scratch.gap[i] = ti.min(self.scratch.gap[i], gdist - ri)
+            if self.walls.active[k]:
+                hit, nrm, dist, wp = self.walls.closest(k, xi, ri, time)
+                if hit:
+                    touching = 1
+                    delta = ri - dist
+                    xc = xi + (ri - 0.5 * delta) * nrm
+                    vwall = self.walls.point_velocity(k, xc, time)
+                    vball = self.state.p.v[i] + self.state.p.w[i].cross(xc - xi)
                     if ti.static(self.shape.memory):
-                        self.state.wall_d0[i, k] = 0.0
+                        d0 = self.remembered(self.state.wall_d0[i, k], delta, self.state.p.born[i])
+                        self.state.wall_d0[i, k] = d0
+                        delta -= d0
+                    kn = series(self.state.p.kn_wall[i], self.walls.kn[k])
+                    ks = series(self.state.p.ks_wall[i], self.walls.ks[k])
+                    if ti.static(self.shape.law != LINEAR):
+                        kn, ks = hertz_secant(kn, ks, ri, delta)      # R* = r against a wall
+                    cn = dashpot(self.model.beta_n[None], m, kn)
+                    cs = dashpot(self.model.beta_s[None], m, ks)
+                    if ti.static(self.shape.memory):
+                        cn, cs = undamped_within(delta, cn, cs)
+                    fc, fs, slide = linear_law(nrm, delta, vwall - vball, kn, ks, cn, cs,
+                                               self.walls.mu[k], self.state.wall_fs[i, k], dt_inc)
+                    if ti.static(self.shape.ledger):
+                        self.add_losses(tid, threaded, nrm, vwall - vball, ks, cn, cs,
+                                        self.walls.mu[k] * kn * delta, self.state.wall_fs[i, k],
+                                        slide, dt_inc)
+                    self.state.wall_fs[i, k] = fs
+                    f += fc
+                    tq += (xc - xi).cross(fc)
+                    if ti.static(self.shape.breakage):
+                        stress += (xc - xi).outer_product(fc)
+                        fmax = ti.max(fmax, fc.norm())
+                    tw = (xc - self.walls.reference(k, time)).cross(fc)
+                    if ti.static(threaded):   # plain stores: only worker tid writes its row
+                        self.scratch.acc_force[tid, k] = self.scratch.acc_force[tid, k] - fc
+                        self.scratch.acc_torque[tid, k] = self.scratch.acc_torque[tid, k] - tw
+                        self.scratch.acc_power[tid, k] = (self.scratch.acc_power[tid, k]
+                                                          + fc.dot(vwall))
+                    else:
+                        self.scratch.acc_force[tid, k] -= fc
+                        self.scratch.acc_torque[tid, k] -= tw
+                        self.scratch.acc_power[tid, k] += fc.dot(vwall)
+            if not touching:
+                self.state.wall_fs[i, k] = ti.Vector([0.0, 0.0, 0.0])
+                if ti.static(self.shape.memory):
+                    self.state.wall_d0[i, k] = 0.0
         self.state.p.f[i] = f
         self.state.p.t[i] = tq
         if ti.static(self.shape.breakage):

@@ -161,16 +161,18 @@ def retained_table(sim):
 
 
 def finish(conf, out_dir, tables, summary, breaker, failure):
-    """Write a run's tables (name -> DataFrame, each to name.csv), its summary, its
-    breakage events and its resolved configuration into out_dir; then re-raise the
-    failure that stopped the run, if any (the tables keep what it made up to there)."""
+    """Write a run's tables (name -> DataFrame, each to name.csv), its breakage events,
+    its resolved configuration and, last, its summary into out_dir; then re-raise the
+    failure that stopped the run, if any (the tables keep what it made up to there).
+    summary.csv comes last because it marks the run finished (a resumed sweep keeps a
+    case that has one), so a process killed before it leaves an unfinished case."""
     for name, table in tables.items():
         io.write_csv(table, f"{out_dir}/{name}.csv")
-    io.write_csv(pd.DataFrame([summary]), f"{out_dir}/summary.csv")
     io.write_csv(pd.DataFrame(breaker.events if breaker else [], columns=EVENT_COLUMNS),
                  f"{out_dir}/events.csv")
     io.write_yaml(cfg.to_dict(conf), f"{out_dir}/config_resolved.yaml",
                   header="resolved configuration of this run (rerun with taichi-crusher run)")
+    io.write_csv(pd.DataFrame([summary]), f"{out_dir}/summary.csv")
     if failure is not None:
         raise failure
     return summary

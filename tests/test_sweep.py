@@ -91,6 +91,24 @@ def test_same_seeds_give_identical_tables(reference, tmp_path):
     assert_same_tables(reference, out)
 
 
+def test_a_run_writes_its_summary_last(tmp_path, monkeypatch):
+    """summary.csv marks a case finished (sweep.is_done), so scene.finish writes it after
+    every other file: a kill between two writes must not leave a 'finished' case whose
+    events.csv or config_resolved.yaml is missing (the resume would then fail to collect)."""
+    from taichi_crusher import config as cfg, io, scene
+    written = []
+    for name in ("write_csv", "write_yaml"):
+        real = getattr(io, name)
+        monkeypatch.setattr(io, name, lambda obj, path, _real=real, **kw:
+                            (written.append(os.path.basename(path)), _real(obj, path, **kw)))
+    conf = cfg.build(cfg.CrusherConfig, {})
+    tables = {"product": pd.DataFrame({"id": [1]}), "psd": pd.DataFrame({"size_mm": [1.0]})}
+    scene.finish(conf, str(tmp_path), tables, {"stop_reason": "time limit"}, None, None)
+    assert written[-1] == "summary.csv"
+    assert sorted(written) == sorted(["product.csv", "psd.csv", "events.csv",
+                                      "config_resolved.yaml", "summary.csv"])
+
+
 @pytest.mark.slow
 def test_killed_sweep_resumes_to_the_same_tables(reference, tmp_path):
     """Kill the sweep process (SIGKILL) once its first case is finished, resume."""

@@ -68,8 +68,7 @@ def main():
     for n in map(int, args.ns.split(",")):
         steps = tp.STEPS.get(n, 100)
         data = os.path.abspath(os.path.join(args.data, f"data_settled_{n}.lmp"))
-        with open(os.path.join(args.data, f"pos_settled_{n}.txt")) as fh:
-            L = float(fh.readline().strip("# \n"))
+        L = tp.bed_side(os.path.join(args.data, f"pos_settled_{n}.txt"))
         for name, (every, check) in NEIGHBOUR.items():
             dump = os.path.join(os.path.abspath(args.out), f".contacts_{n}_{check}.dump")
             seen = set()

@@ -28,7 +28,7 @@ import pandas as pd
 from taichi_crusher import io, walls
 from taichi_crusher.engine import Q_CRITERION
 from taichi_crusher.simulation import Contact, Material, Simulation
-from throughput import DT, KN_PAIR, KT_PAIR, R, RHO, commit, machine
+from throughput import DT, KN_PAIR, KT_PAIR, R, RHO, commit, load_bed, machine
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VARIANTS = {
@@ -66,9 +66,7 @@ def main():
     path = os.path.join(args.data, f"pos_settled_{args.n}.txt")
     if not os.path.exists(path):
         raise SystemExit(f"{path} not found: run ../shared/bench/peers/run_peers.sh first")
-    with open(path) as fh:
-        L = float(fh.readline().strip("# \n"))
-    x = np.loadtxt(path)
+    x, L = load_bed(path)
     sims = {}
     for name, kw in VARIANTS.items():
         sims[name] = scene(x, L, **kw)

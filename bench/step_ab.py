@@ -44,12 +44,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 def scene(n, mode, data, model="linear"):
     """The benchmark's bed of n balls (settled positions) as a Simulation
     (throughput.bench_sim), sorted, 50 steps in."""
-    import numpy as np
     sys.path.insert(0, HERE)
-    from throughput import bench_sim
-    path = os.path.join(data, f"pos_settled_{n}.txt")
-    L = float(open(path).readline().strip("# \n"))
-    sim = bench_sim(np.loadtxt(path), L, model, mode)
+    from throughput import bench_sim, load_bed
+    sim = bench_sim(*load_bed(os.path.join(data, f"pos_settled_{n}.txt")), model, mode)
     sim.sort_balls()
     sim.run(steps=50)
     return sim

@@ -115,6 +115,19 @@ def bed_state(x, L):
                 wall_contacts_per_ball=walls / n)
 
 
+def bed_side(path):
+    """The box side L (m) of a bed file (run_peers.sh's pos_N.txt / pos_settled_N.txt:
+    a header '# L', then x y z per ball)."""
+    with open(path) as fh:
+        return float(fh.readline().strip("# \n"))
+
+
+def load_bed(path):
+    """A bed file's centres (n, 3) and box side L (bed_side)."""
+    import numpy as np
+    return np.loadtxt(path), bed_side(path)
+
+
 def bench_sim(x, L, model="linear", mode="serial"):
     """The benchmark's scene with balls of radius R at x (n, 3) in the box [0, L]^3: the
     linear law at the pair stiffnesses KN_PAIR / KT_PAIR, or (model 'hertz') Hertz-Mindlin
@@ -148,10 +161,7 @@ def worker(args):
     from taichi_crusher import runtime
     runtime.init(threads=args.threads)
     name = "pos_settled_%d.txt" if args.state == "settled" else "pos_%d.txt"
-    path = os.path.join(args.data, name % (args.n if args.subset is None else 2000))
-    with open(path) as fh:
-        L = float(fh.readline().strip("# \n"))
-    x = np.loadtxt(path)
+    x, L = load_bed(os.path.join(args.data, name % (args.n if args.subset is None else 2000)))
     if args.subset is not None:      # the lowest balls of the 2,000 bed (a smaller bed)
         x = x[np.argsort(x[:, 2])[:args.subset]]
     sim = bench_sim(x, L, args.model, args.mode)
